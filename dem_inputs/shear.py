@@ -1,0 +1,195 @@
+"""Plane simple shear between rough walls made of rigidly moving grain layers.
+
+Stages of the deck:
+
+1. **Prepare** in a fully periodic orthogonal box: grains start on a loose lattice with their
+   diameters shrunk, and each size class is grown back by ``fix adapt`` at zero friction until
+   the box holds exactly the target volume fraction; then the packing relaxes. Preparing with
+   periodic y gives a homogeneous packing with no wall layering.
+2. **Walls**: the y boundary becomes fixed (``change_box ... boundary p f p``); the grains within
+   ``geometry.wall_layer_d`` of either face become the walls and move rigidly at ``-V/2`` and
+   ``+V/2`` along x (``fix move``); only the rest is integrated. Flat frictional planes through
+   the middle of each wall layer act on the integrated grains only, as a backstop: no grain can
+   get behind a wall layer (in dilute packings the layers have holes), while the wall grains
+   in front of the plane keep the wall rough. With ``protocol.pressure`` the top layer is
+   instead a rigid body free along y under a constant load (``fix rigid`` + ``fix addforce``).
+3. **Shear**: a transient of ``protocol.steady_strain``, then the averaging window with
+   particle snapshots (and contact snapshots only if ``contacts`` is an observable).
+
+Lees-Edwards boundaries are not used: Debian's LIGGGHTS 3.8.0 loses atoms in fully periodic
+triclinic boxes (no ghost atoms are built), see ``../shared/notes``.
+
+The nominal shear rate is ``V / (ly - 2 wall_layer)`` (the wall speed difference over the
+distance between the inner edges of the wall layers); the rate actually reached in the bulk is
+measured from the velocity profile.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+from .deck import Deck, Rendered, contact_models, fmt, material_lines, preamble, thermo_lines
+from .geometry import shear_box, size_classes
+from .particles import balanced_types, data_file, random_in_box
+from .timescales import rayleigh_time
+
+TEMPLATE_VERSION = "simple_shear/1"
+SERIES_COLUMNS = ["step", "slab_sxx", "slab_syy", "slab_szz", "slab_sxy", "slab_sxz",
+                  "slab_syz", "top_fx", "top_fy", "top_fz", "bot_fx", "bot_fy", "bot_fz",
+                  "top_y"]
+DUMP_COLUMNS = ["id", "type", "x", "y", "z", "vx", "vy", "vz", "omegax", "omegay", "omegaz",
+                "radius", "mass"]
+STRESS_COLUMNS = ["c_sp[1]", "c_sp[2]", "c_sp[3]", "c_sp[4]", "c_sp[5]", "c_sp[6]"]
+CONTACT_COLUMNS = ["x1", "y1", "z1", "x2", "y2", "z2", "vx1", "vy1", "vz1", "vx2", "vy2", "vz2",
+                   "id1", "id2", "periodic", "fx", "fy", "fz", "fnx", "fny", "fnz", "ftx", "fty",
+                   "ftz", "tx", "ty", "tz", "h1", "h2", "h3", "area", "delta", "cx", "cy", "cz"]
+INITIAL_PHI = 0.25  # packing fraction of the random (RSA) start of the growth stage
+
+
+def timestep(scene: dict[str, Any]) -> tuple[float, float]:
+    """``(dt, t_rayleigh)``; the Rayleigh time of the smallest grain sets the step."""
+    part, con = scene["particles"], scene["contact"]
+    d_min = float(size_classes(part).min())
+    t_r = rayleigh_time(d_min / 2, part["density"], con["youngs_modulus"],
+                        con["poisson_ratio"])
+    return scene["numerics"]["timestep_fraction"] * t_r, t_r
+
+
+def render(scene: dict[str, Any]) -> Rendered:
+    """The deck, the data file and the plan of a simple-shear scene."""
+    part, prot, out = scene["particles"], scene["protocol"], scene["outputs"]
+    classes = size_classes(part)
+    n = part["count"]
+    types = balanced_types(n, len(classes), scene["numerics"]["seed"])
+    grain_volume = float(np.sum(np.pi / 6 * classes[types - 1] ** 3))
+    box = shear_box(scene, grain_volume)
+    dt, t_r = timestep(scene)
+    pressure = prot["pressure"]
+    phi_prep = prot["volume_fraction"] if pressure is None else prot["initial_volume_fraction"]
+
+    # grains start shrunk by s0 on a lattice; growth restores the exact target diameters
+    s0 = min(1.0, (INITIAL_PHI / phi_prep) ** (1 / 3))
+    conf = random_in_box(types, classes, (box.lx, box.ly, box.lz), s0,
+                         scene["numerics"]["seed"])
+    phi_exact = grain_volume / (box.lx * box.ly * box.lz)
+
+    rate = prot["shear_rate"]
+    y_lo, y_hi = box.bulk
+    speed = rate * (y_hi - y_lo)
+    steps_per_strain = 1.0 / (rate * dt)
+    transient = max(1, math.ceil(prot["steady_strain"] * steps_per_strain))
+    steady_target = max(1, math.ceil((prot["strain"] - prot["steady_strain"]) * steps_per_strain))
+    frames = out["frames"]
+    dump_every = max(1, steady_target // frames)
+    steady = dump_every * frames
+    series_every = max(10, (dump_every // 2) // 10 * 10)
+    grow, relax = prot["grow_steps"], prot["relax_steps"]
+    grow = int(math.ceil(grow / 10) * 10)  # fix adapt acts every 10 steps: end exactly at 1
+    obs = set(out["observables"])
+    want_dump = bool(obs & {"stress", "velocity_profile", "T_k", "phi"})
+    want_stress = "stress" in obs
+    want_contacts = "contacts" in obs
+    area = box.lx * box.lz
+    models = contact_models(scene)
+
+    d = Deck()
+    d.comment(f"LIGGGHTS deck for scene '{scene['scene']['name']}' (kind simple_shear), "
+              f"template {TEMPLATE_VERSION}")
+    d.comment("Rendered by the granular workbench; SI units throughout.")
+    d.comment(f"dt = {dt:.6g} s = {scene['numerics']['timestep_fraction']:g} x Rayleigh time "
+              f"{t_r:.6g} s of the smallest grain")
+    preamble(d, scene, "p p p", "particles.data", scene["numerics"]["skin_d"] * box.d, dt)
+
+    d.section("stage 1: grow to the target packing at zero friction, then relax")
+    d.add(*material_lines(scene, len(classes), friction=0.0, rolling=0.0, cohesion=0.0))
+    d.add(f"pair_style gran {models}", "pair_coeff * *", "fix integr all nve/sphere")
+    d.add(*thermo_lines(out["thermo_every"]))
+    d.add(f"variable grow equal {fmt(s0)}+(1.0-{fmt(s0)})*elapsed/{grow}")
+    for k, dk in enumerate(classes, start=1):
+        d.add(f"group size{k} type {k}", f"variable d{k} equal {fmt(dk)}*v_grow",
+              f"fix grow{k} size{k} adapt 10 atom diameter v_d{k}")
+    d.add('print "WB stage grow"', f"run {grow}")
+    d.add(*[f"unfix grow{k}" for k in range(1, len(classes) + 1)])
+    d.add('print "WB stage relax"', f"run {relax}", "velocity all set 0.0 0.0 0.0 units box")
+
+    d.section("stage 2: walls made of the outer grain layers")
+    d.add("change_box all boundary p f p" if pressure is None else
+          "change_box all boundary p fm p")
+    d.add(f"region wallbot block INF INF INF {fmt(y_lo)} INF INF units box",
+          f"region walltop block INF INF {fmt(y_hi)} INF INF INF units box",
+          "group bot region wallbot", "group top region walltop",
+          "group bulk subtract all bot top",
+          "write_dump bot custom wall_bottom.ids id", "write_dump top custom wall_top.ids id",
+          "unfix integr", "fix integr bulk nve/sphere")
+    d.add(*material_lines(scene, len(classes)))
+    d.add(f"velocity bulk ramp vx {fmt(-speed / 2)} {fmt(speed / 2)} y {fmt(y_lo)} {fmt(y_hi)} "
+          "sum no units box")
+    d.add(f"fix wallbot bot move linear {fmt(-speed / 2)} 0.0 0.0 units box",
+          f"fix backbot bulk wall/gran {models} primitive type 1 yplane {fmt(y_lo / 2)}")
+    if pressure is None:
+        d.add(f"fix walltop top move linear {fmt(speed / 2)} 0.0 0.0 units box",
+              f"fix backtop bulk wall/gran {models} primitive type 1 yplane "
+              f"{fmt(box.ly - y_lo / 2)}")
+    else:
+        d.comment(f"pressure control: load {pressure:g} Pa on the top layer, a rigid body free "
+                  "along y only")
+        d.add(f"velocity top set {fmt(speed / 2)} 0.0 0.0 units box",
+              f"variable fload equal -{fmt(pressure * area)}/count(top)",
+              "fix load top addforce 0.0 v_fload 0.0",
+              "fix walltop top rigid single force * off on off torque * off off off")
+    if scene["effects"]["gravity"]:
+        d.add("fix gravity all gravity 9.81 vector 0.0 -1.0 0.0")
+
+    d.section("stage 3: shear; measurements")
+    y1, y2 = box.slab
+    ne = series_every // 10
+    d.add("compute sa all stress/atom",
+          f"region slab block INF INF {fmt(y1)} {fmt(y2)} INF INF units box",
+          "compute slab all reduce/region slab sum c_sa[1] c_sa[2] c_sa[3] c_sa[4] c_sa[5] "
+          "c_sa[6]",
+          "compute ftop top reduce sum fx fy fz", "compute fbot bot reduce sum fx fy fz",
+          "variable ytop equal xcm(top,y)",
+          f"fix series all ave/time {ne} 10 {series_every} c_slab[1] c_slab[2] c_slab[3] "
+          "c_slab[4] c_slab[5] c_slab[6] c_ftop[1] c_ftop[2] c_ftop[3] c_fbot[1] c_fbot[2] "
+          "c_fbot[3] v_ytop file series.txt")
+    d.add('print "WB stage transient"', f"run {transient}")
+    if want_dump:
+        cols = DUMP_COLUMNS + (STRESS_COLUMNS if want_stress else [])
+        if want_stress:
+            d.add("compute sp all stress/atom pair")
+        d.add(f"dump parts all custom {dump_every} dump.particles " + " ".join(cols),
+              "dump_modify parts sort id")
+    if want_contacts:
+        d.add("compute pgl all pair/gran/local pos vel id force force_normal force_tangential "
+              "torque history contactArea delta contactPoint",
+              f"dump contacts all local {dump_every} dump.contacts index "
+              + " ".join(f"c_pgl[{i}]" for i in range(1, 36)))
+    d.add('print "WB stage steady"', f"run {steady}", 'print "WB done"')
+
+    plan = {
+        "kind": "simple_shear", "template": TEMPLATE_VERSION, "dt": dt, "t_rayleigh": t_r,
+        "n_particles": n, "n_types": len(classes), "diameters": classes.tolist(),
+        "d_mean": part["diameter"], "density": part["density"],
+        "box": [box.lx, box.ly, box.lz], "bulk": [y_lo, y_hi], "slab": [y1, y2],
+        "area": area, "wall_speed": speed, "shear_rate_nominal": rate,
+        "control": "volume" if pressure is None else "pressure",
+        "pressure_target": pressure, "phi_target": prot["volume_fraction"],
+        "phi_prepared": phi_exact, "shrink": s0,
+        "steps": {"grow": grow, "relax": relax, "transient": transient, "steady": steady},
+        "step_shear_start": grow + relax, "step_steady_start": grow + relax + transient,
+        "total_steps": grow + relax + transient + steady,
+        "dump_every": dump_every, "series_every": series_every, "frames": frames + 1,
+        "observables": sorted(obs),
+        "files": {"series": "series.txt", "particles": "dump.particles" if want_dump else None,
+                  "contacts": "dump.contacts" if want_contacts else None,
+                  "wall_top": "wall_top.ids", "wall_bottom": "wall_bottom.ids"},
+        "columns": {"series": SERIES_COLUMNS,
+                    "particles": (DUMP_COLUMNS + (STRESS_COLUMNS if want_stress else []))
+                    if want_dump else [],
+                    "contacts": CONTACT_COLUMNS if want_contacts else []},
+    }
+    return Rendered({"in.deck": d.text(), "particles.data": data_file(conf, part["density"])},
+                    plan)

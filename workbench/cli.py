@@ -1,0 +1,146 @@
+"""The ``workbench`` command: one subcommand per capability, each delegating to the library.
+
+Exit codes: 0 success, 1 a run failed, 2 the scene or the command line was refused (nothing
+was written).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from pathlib import Path
+from typing import Any
+
+from .scenes import SceneError, list_presets, load_scene
+
+SHEAR_ROWS = [("n_particles", "grains", ""), ("phi", "phi (central slab)", ""),
+              ("shear_rate", "bulk shear rate", "1/s"), ("P", "P = tr(p)/3", "Pa"),
+              ("tau", "tau = -p_xy", "Pa"), ("sigma_s", "sigma_s = |p*|", "Pa"),
+              ("mu", "mu = tau/P", ""), ("mu_s", "mu_s = sigma_s/P", ""),
+              ("inertial_number", "I = rate d / sqrt(P/rho_p)", ""),
+              ("T_k", "T_k (velocity variance)", "m^2/s^2"),
+              ("P_check", "P from LIGGGHTS stress/atom", "Pa"),
+              ("sigma_yy_wall", "sigma_yy from wall forces", "Pa"),
+              ("tau_wall", "tau from wall forces", "Pa"), ("steps", "timesteps", ""),
+              ("wall_time_s", "LIGGGHTS wall time", "s")]
+
+
+def _fmt_value(summary: dict[str, Any], key: str) -> str:
+    v = summary.get(key)
+    if v is None:
+        return "-"
+    err = summary.get(f"{key}_err")
+    if isinstance(v, float):
+        text = f"{v:.5g}"
+        if err is not None and math.isfinite(err):
+            text += f" ± {err:.2g}"
+        return text
+    return str(v)
+
+
+def print_summary(summary: dict[str, Any], out=sys.stdout) -> None:
+    cached = " (cached: nothing was run)" if summary.get("cached") else ""
+    print(f"{summary.get('scene')}: {summary.get('kind')} in {summary.get('job_dir')}{cached}",
+          file=out)
+    if summary.get("kind") == "tapping":
+        phis = ", ".join(f"{p:.4f}" for p in summary["phi"])
+        print(f"  Gamma = {summary['gamma']:g}, f = {summary['frequency']:g} Hz, "
+              f"{summary['taps']} taps", file=out)
+        print(f"  bulk phi per tap (tap 0 = before tapping): {phis}", file=out)
+        print(f"  grains kept: {summary['particles_kept']}; LIGGGHTS wall time "
+              f"{summary['wall_time_s']:.1f} s", file=out)
+        return
+    for key, label, unit in SHEAR_ROWS:
+        if key in summary:
+            print(f"  {label:<32} {_fmt_value(summary, key):>24} {unit}", file=out)
+    if summary.get("profiles"):
+        print(f"  profiles: {Path(summary['job_dir']) / summary['profiles']}", file=out)
+
+
+def cmd_run(args: argparse.Namespace) -> int:
+    from .runner import profile_for, run_scene
+
+    scene = load_scene(args.scene, args.set or [])
+    summary = run_scene(scene, out=args.out, profile=profile_for(args.np),
+                        progress=not args.json and sys.stderr.isatty() or args.progress,
+                        timeout=args.timeout, force=args.force)
+    if args.json:
+        print(json.dumps(summary, indent=2))
+    else:
+        print_summary(summary)
+    return 0
+
+
+def cmd_render(args: argparse.Namespace) -> int:
+    import dem_inputs
+
+    scene = load_scene(args.scene, args.set or [])
+    rendered = dem_inputs.render(scene.data)
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    for name, text in rendered.files.items():
+        (out / name).write_text(text)
+    (out / "plan.json").write_text(json.dumps(rendered.plan, indent=2) + "\n")
+    print(f"wrote {', '.join(sorted(rendered.files))} and plan.json to {out}")
+    return 0
+
+
+def cmd_presets(args: argparse.Namespace) -> int:
+    import tomllib
+
+    from .scenes.load import preset_text
+
+    for name in list_presets():
+        desc = tomllib.loads(preset_text(name)).get("scene", {}).get("description", "")
+        print(f"{name:<16} {desc}")
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="workbench", description=__doc__.splitlines()[0])
+    sub = p.add_subparsers(dest="command", required=True)
+
+    r = sub.add_parser("run", help="run one scene (a TOML file or a preset name)")
+    r.add_argument("scene", help="scene file or preset (see 'workbench presets')")
+    r.add_argument("--set", action="append", metavar="KEY.PATH=VALUE",
+                   help="override a scene value, e.g. --set protocol.shear_rate=100")
+    r.add_argument("--out", help="job directory (default runs/<name>-<hash>)")
+    r.add_argument("--np", type=int, default=1, help="MPI ranks (mpirun -np N liggghts)")
+    r.add_argument("--json", action="store_true", help="print the summary as JSON")
+    r.add_argument("--force", action="store_true", help="run even if a finished job exists")
+    r.add_argument("--timeout", type=float, default=None, help="wall-clock limit in seconds")
+    r.add_argument("--progress", action="store_true", help="show a progress bar even when "
+                   "stderr is not a terminal")
+    r.set_defaults(func=cmd_run)
+
+    s = sub.add_parser("render", help="write the LIGGGHTS deck of a scene without running it")
+    s.add_argument("scene")
+    s.add_argument("--set", action="append", metavar="KEY.PATH=VALUE")
+    s.add_argument("--out", required=True)
+    s.set_defaults(func=cmd_render)
+
+    ls = sub.add_parser("presets", help="list the bundled scene presets")
+    ls.set_defaults(func=cmd_presets)
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return args.func(args)
+    except SceneError as exc:
+        print(f"workbench: {exc}", file=sys.stderr)
+        return 2
+    except ValueError as exc:  # bad command-line values such as --np 0
+        print(f"workbench: {exc}", file=sys.stderr)
+        return 2
+    except Exception as exc:
+        from .runner import RunError
+
+        if isinstance(exc, RunError):
+            print(f"workbench: run failed: {exc}", file=sys.stderr)
+            return 1
+        raise

@@ -1,0 +1,1 @@
+"""From particles to numbers: dump readers, block statistics and per-scene summaries."""

@@ -1,0 +1,114 @@
+"""Streaming reader for LAMMPS/LIGGGHTS ``dump custom`` and ``dump local`` text files.
+
+Frames are read one at a time (memory is bounded by one frame); the numeric block is parsed
+in C by numpy, not per line in Python. Errors name the file and the frame: a truncated frame,
+a changed particle count (when a fixed count is required) or a missing column.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from dataclasses import dataclass
+from itertools import islice
+from pathlib import Path
+
+import numpy as np
+
+
+class DumpFormatError(ValueError):
+    """A dump file that does not hold what it should."""
+
+
+@dataclass
+class Frame:
+    step: int
+    box: np.ndarray  # (3, 2) lo/hi
+    columns: list[str]
+    data: np.ndarray  # (n, ncol)
+
+    def __len__(self) -> int:
+        return len(self.data)
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        try:
+            return self.data[:, self.columns.index(name)]
+        except ValueError:
+            raise KeyError(f"column {name!r} not in dump (has {', '.join(self.columns)})") \
+                from None
+
+    def take(self, mask: np.ndarray) -> Frame:
+        return Frame(self.step, self.box, self.columns, self.data[mask])
+
+
+def iter_frames(path: str | Path, required: list[str] | None = None,
+                fixed_count: bool = True, sort_by: str | None = "id") -> Iterator[Frame]:
+    """Yield the frames of a dump file in order.
+
+    ``required`` columns must be present; with ``fixed_count`` every frame must hold the same
+    number of rows as the first. Rows are sorted by ``sort_by`` when that column exists.
+    """
+    path = Path(path)
+    count0 = None
+    with path.open() as fh:
+        index = 0
+        while True:
+            line = fh.readline()
+            if not line:
+                return
+            if not line.startswith("ITEM: TIMESTEP"):
+                if line.strip():
+                    raise DumpFormatError(f"{path}: frame {index}: expected 'ITEM: TIMESTEP', "
+                                          f"got {line.strip()[:60]!r}")
+                continue
+            try:
+                step = int(fh.readline())
+                head = fh.readline()
+                if not head.startswith("ITEM: NUMBER OF"):
+                    raise DumpFormatError(f"{path}: frame {index}: bad header {head!r}")
+                n = int(fh.readline())
+                box_head = fh.readline()
+                if not box_head.startswith("ITEM: BOX"):
+                    raise DumpFormatError(f"{path}: frame {index}: bad box header")
+                box = np.array([[float(v) for v in fh.readline().split()[:2]]
+                                for _ in range(3)])
+                cols_line = fh.readline()
+            except ValueError as exc:
+                raise DumpFormatError(f"{path}: frame {index}: truncated header ({exc})") \
+                    from exc
+            if not cols_line.startswith("ITEM: "):
+                raise DumpFormatError(f"{path}: frame {index} (step {step}): truncated header")
+            columns = cols_line.split()[2:]
+            for col in required or ():
+                if col not in columns:
+                    raise DumpFormatError(f"{path}: frame {index} (step {step}): missing column "
+                                          f"{col!r} (has {', '.join(columns)})")
+            if fixed_count:
+                if count0 is None:
+                    count0 = n
+                elif n != count0:
+                    raise DumpFormatError(f"{path}: frame {index} (step {step}): {n} rows, but "
+                                          f"the first frame has {count0}")
+            lines = list(islice(fh, n))
+            if len(lines) < n:
+                raise DumpFormatError(f"{path}: frame {index} (step {step}): truncated, "
+                                      f"{len(lines)} of {n} rows")
+            if n:
+                flat = np.array(" ".join(lines).split(), dtype=float)
+                if flat.size != n * len(columns):
+                    raise DumpFormatError(f"{path}: frame {index} (step {step}): expected "
+                                          f"{len(columns)} values per row")
+                data = flat.reshape(n, len(columns))
+            else:
+                data = np.empty((0, len(columns)))
+            if sort_by in columns and n:
+                data = data[np.argsort(data[:, columns.index(sort_by)], kind="stable")]
+            yield Frame(step, box, columns, data)
+            index += 1
+
+
+def read_ids(path: str | Path) -> np.ndarray:
+    """The ``id`` column of a single-frame dump (e.g. ``write_dump group custom F id``)."""
+    frames = list(iter_frames(path, required=["id"], fixed_count=False))
+    if len(frames) != 1:
+        raise DumpFormatError(f"{path}: expected one frame, found {len(frames)}")
+    return frames[0]["id"].astype(int)

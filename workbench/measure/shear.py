@@ -1,0 +1,205 @@
+"""Steady-state summary of a plane-shear run: P, tau, sigma_s, mu, I, phi, T_k with errors.
+
+Conventions (SI):
+
+* Stress is positive in compression (a pressure tensor ``p_ab``): ``P = tr p / 3``;
+  ``tau = -p_xy`` (positive for the wall motion used here: the top wall moves along +x),
+  the shear stress of the mu(I) literature; ``sigma_s = sqrt(p*_ab p*_ab)`` with ``p*`` the
+  deviatoric part, the paper's ``sigma_s = |sigma*_ij|``. For simple shear with only an xy
+  component ``sigma_s = sqrt(2) tau``. ``mu = tau / P`` and ``mu_s = sigma_s / P`` are both
+  reported; they are never interchanged.
+* Averages are over the **central slab** (the middle third of the integrated grains), by
+  grain centre. The contact part is ``-sum(stress/atom pair) / V_slab`` from LIGGGHTS's
+  per-atom virial; the kinetic part ``sum m dv dv / V_slab`` uses the velocity fluctuation
+  ``dv`` about the mean flow, whose x component is a mass-weighted linear fit ``a + b y``
+  across the slab in each frame (``b`` is the measured bulk shear rate).
+* ``T_k = sum m |dv|^2 / (3 sum m)`` (m^2/s^2): the translational velocity variance per unit
+  mass; ``(3/2) rho T_k`` is the fluctuation kinetic energy density. Multiply by the mean
+  grain mass for the kinetic-theory temperature in J.
+* ``phi`` is the exact sphere-slab volume of all grains in the slab over its volume.
+* ``I = shear_rate d / sqrt(P / rho_p)`` with the measured bulk shear rate and the mean
+  diameter ``d`` of the scene.
+* The wall stresses come from the total force on each wall layer:
+  ``sigma_yy_wall = (F_y,top - F_y,bottom) / 2A`` (contact force only: the applied load is
+  removed under pressure control) and ``tau_wall = (F_x,bottom - F_x,top) / 2A``.
+* ``P_check`` / ``tau_check`` are LIGGGHTS's own ``compute stress/atom`` summed over the same
+  slab by ``compute reduce/region`` (its kinetic term includes the mean flow).
+
+Errors are block-averaging standard errors of the per-frame (or per-sample) series.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from .dumps import iter_frames, read_ids
+from .stats import block_average
+from .volumes import sphere_bins_volume, sphere_slab_volume
+
+VOIGT = ("xx", "yy", "zz", "xy", "xz", "yz")
+
+
+def read_series(path: Path, columns: list[str]) -> pd.DataFrame:
+    """The ``fix ave/time`` file (comment lines start with '#')."""
+    data = np.loadtxt(path, comments="#", ndmin=2)
+    if data.shape[1] != len(columns):
+        raise ValueError(f"{path}: {data.shape[1]} columns, expected {len(columns)}")
+    return pd.DataFrame(data, columns=columns)
+
+
+def _tensor_from_voigt(v: np.ndarray) -> np.ndarray:
+    xx, yy, zz, xy, xz, yz = v
+    return np.array([[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]])
+
+
+def stress_invariants(p: np.ndarray) -> tuple[float, float, float]:
+    """``(P, tau, sigma_s)`` of a 3x3 pressure tensor (compression positive).
+
+    >>> stress_invariants(np.array([[1.0, -0.5, 0], [-0.5, 1.0, 0], [0, 0, 1.0]]))
+    (1.0, 0.5, 0.7071067811865476)
+    """
+    pressure = float(np.trace(p) / 3)
+    dev = p - pressure * np.eye(3)
+    return pressure, float(-p[0, 1]), float(np.sqrt(np.sum(dev * dev)))
+
+
+def _frame_measure(frame, wall: set[int] | np.ndarray, plan: dict[str, Any], edges: np.ndarray,
+                   acc: dict[str, np.ndarray]) -> dict[str, float]:
+    ids = frame["id"].astype(int)
+    bulk = ~np.isin(ids, wall)
+    y = frame["y"]
+    r = frame["radius"]
+    m = frame["mass"]
+    lx, _, lz = plan["box"]
+    y1, y2 = plan["slab"]
+    v_slab = lx * lz * (y2 - y1)
+    out: dict[str, float] = {}
+    out["phi"] = float(sphere_slab_volume(y, r, y1, y2).sum() / v_slab)
+
+    sel = bulk & (y >= y1) & (y < y2)
+    ms, ys = m[sel], y[sel]
+    vel = np.stack([frame["vx"][sel], frame["vy"][sel], frame["vz"][sel]], axis=1)
+    wsum = ms.sum()
+    yc = float(np.sum(ms * ys) / wsum)
+    dy = ys - yc
+    slope = float(np.sum(ms * dy * vel[:, 0]) / np.sum(ms * dy * dy))
+    mean = np.sum(ms[:, None] * vel, axis=0) / wsum
+    dv = vel - mean
+    dv[:, 0] -= slope * dy
+    out["shear_rate"] = slope
+    out["T_k"] = float(np.sum(ms[:, None] * dv * dv) / (3 * wsum))
+    p_kin = np.einsum("i,ia,ib->ab", ms, dv, dv) / v_slab
+    out.update({f"pkin_{c}": float(p_kin[i, j]) for c, (i, j) in
+                zip(VOIGT, [(0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2)], strict=True)})
+    if "c_sp[1]" in frame.columns:
+        s = np.stack([frame[f"c_sp[{k}]"][sel] for k in range(1, 7)], axis=0).sum(axis=1)
+        p_con = -_tensor_from_voigt(s) / v_slab
+        p = p_con + p_kin
+        pressure, tau, sigma_s = stress_invariants(p)
+        out.update(P=pressure, tau=tau, sigma_s=sigma_s, P_contact=float(np.trace(p_con) / 3),
+                   P_kinetic=float(np.trace(p_kin) / 3))
+        out["mu"] = tau / pressure
+        out["mu_s"] = sigma_s / pressure
+        out["inertial_number"] = slope * plan["d_mean"] / math.sqrt(pressure / plan["density"]) \
+            if pressure > 0 else math.nan
+        out["sigma_yy"] = float(p[1, 1])
+
+    # profiles across the gap (all grains, walls included, binned by exact volume / centre)
+    vol = sphere_bins_volume(y, r, edges)
+    acc["vol"] += vol.sum(axis=0)
+    idx = np.clip(np.searchsorted(edges, y, side="right") - 1, 0, len(edges) - 2)
+    acc["mass"] += np.bincount(idx, weights=m, minlength=len(edges) - 1)
+    acc["mvx"] += np.bincount(idx, weights=m * frame["vx"], minlength=len(edges) - 1)
+    acc["mvx2"] += np.bincount(idx, weights=m * frame["vx"] ** 2, minlength=len(edges) - 1)
+    for c in ("vy", "vz"):
+        acc[f"m{c}2"] += np.bincount(idx, weights=m * frame[c] ** 2, minlength=len(edges) - 1)
+    if "c_sp[1]" in frame.columns:
+        for k, comp in ((2, "syy"), (4, "sxy")):
+            acc[comp] += np.bincount(idx, weights=frame[f"c_sp[{k}]"],
+                                     minlength=len(edges) - 1)
+    acc["frames"] += 1
+    return out
+
+
+def _profiles(acc: dict[str, np.ndarray], edges: np.ndarray, plan: dict[str, Any]) -> pd.DataFrame:
+    lx, _, lz = plan["box"]
+    nf = max(acc["frames"][0], 1)
+    width = np.diff(edges)
+    bin_vol = lx * lz * width
+    mass = np.where(acc["mass"] > 0, acc["mass"], np.nan)
+    vx = acc["mvx"] / mass
+    # variance about the bin mean, per unit mass; it includes the intra-bin mean-flow spread
+    tk = (acc["mvx2"] / mass - vx**2 + acc["mvy2"] / mass + acc["mvz2"] / mass) / 3
+    df = pd.DataFrame({"y_m": 0.5 * (edges[1:] + edges[:-1]),
+                       "y_d": 0.5 * (edges[1:] + edges[:-1]) / plan["d_mean"],
+                       "phi": acc["vol"] / (nf * bin_vol), "vx_m_per_s": vx,
+                       "T_k_bin_m2_per_s2": tk})
+    if acc["syy"].any():
+        df["p_yy_contact_Pa"] = -acc["syy"] / (nf * bin_vol)
+        df["tau_contact_Pa"] = acc["sxy"] / (nf * bin_vol)
+    return df
+
+
+def summarize_shear(workdir: Path, plan: dict[str, Any]) -> dict[str, Any]:
+    """Read a finished shear run's outputs and return its summary (SI units)."""
+    workdir = Path(workdir)
+    files = plan["files"]
+    area = plan["area"]
+    lx, ly, lz = plan["box"]
+    y1, y2 = plan["slab"]
+    v_slab = lx * lz * (y2 - y1)
+    summary: dict[str, Any] = {
+        "kind": "simple_shear", "control": plan["control"], "n_particles": plan["n_particles"],
+        "shear_rate_nominal": plan["shear_rate_nominal"], "phi_target": plan["phi_target"],
+        "pressure_target": plan["pressure_target"], "d": plan["d_mean"],
+        "rho_p": plan["density"], "dt": plan["dt"], "steps": plan["total_steps"],
+    }
+
+    ser = read_series(workdir / files["series"], plan["columns"]["series"])
+    ser = ser[ser["step"] > plan["step_steady_start"]]
+    load = plan["pressure_target"] * area if plan["control"] == "pressure" else 0.0
+    wall_p = ((ser["top_fy"] + load) - ser["bot_fy"]) / (2 * area)
+    wall_tau = (ser["bot_fx"] - ser["top_fx"]) / (2 * area)
+    p_check = -(ser["slab_sxx"] + ser["slab_syy"] + ser["slab_szz"]) / (3 * v_slab)
+    tau_check = ser["slab_sxy"] / v_slab
+    for name, series in (("sigma_yy_wall", wall_p), ("tau_wall", wall_tau),
+                         ("P_check", p_check), ("tau_check", tau_check),
+                         ("top_wall_y", ser["top_y"])):
+        summary.update(block_average(series.to_numpy()).as_dict(name))
+    summary["n_samples_series"] = int(len(ser))
+
+    if files.get("particles"):
+        wall = np.union1d(read_ids(workdir / files["wall_top"]),
+                          read_ids(workdir / files["wall_bottom"]))
+        nbins = plan.get("profile_bins") or max(4, int(round(ly / plan["d_mean"])))
+        edges = np.linspace(0.0, ly, nbins + 1)
+        acc = {k: np.zeros(nbins) for k in ("vol", "mass", "mvx", "mvx2", "mvy2", "mvz2",
+                                            "syy", "sxy")}
+        acc["frames"] = np.zeros(1)
+        rows = []
+        required = ["id", "y", "vx", "vy", "vz", "radius", "mass"]
+        for frame in iter_frames(workdir / files["particles"], required=required):
+            if frame.step < plan["step_steady_start"]:
+                continue
+            rows.append(_frame_measure(frame, wall, plan, edges, acc))
+        if not rows:
+            raise ValueError(f"{workdir}: no particle frames in the averaging window")
+        per_frame = pd.DataFrame(rows)
+        for col in per_frame.columns:
+            if col.startswith("pkin_"):
+                continue
+            est = block_average(per_frame[col].to_numpy())
+            summary.update(est.as_dict(col))
+            if col == "P":
+                summary["n_blocks"] = est.n_blocks
+        summary["n_frames"] = len(per_frame)
+        profile = _profiles(acc, edges, plan)
+        profile.to_csv(workdir / "profiles.csv", index=False)
+        per_frame.to_csv(workdir / "frames.csv", index=False)
+        summary["profiles"] = "profiles.csv"
+    return summary

@@ -1,0 +1,121 @@
+"""Launching LIGGGHTS and watching its output.
+
+The process runs in its own session (process group). Its output is read line by line, copied
+to ``screen.txt``, and scanned for trouble: ``ERROR`` lines, lost atoms, dangerous neighbour
+builds and LIGGGHTS's timestep warnings become exceptions carrying the log tail; a non-zero
+exit is never ignored. A time-out or a Ctrl-C kills the whole process group with SIGKILL
+(LIGGGHTS catches SIGTERM and may keep running).
+"""
+
+from __future__ import annotations
+
+import os
+import queue
+import re
+import signal
+import subprocess
+import threading
+import time
+from collections import deque
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+
+from .errors import LiggghtsError, LostAtomsError, RunTimeout, UnstableRunError
+
+RE_ERROR = re.compile(r"^\s*ERROR")
+RE_LOST = re.compile(r"Lost atoms|Out of range atoms|lost atoms", re.IGNORECASE)
+RE_DANGEROUS = re.compile(r"Dangerous builds\s*=\s*(\d+)")
+RE_TIMESTEP_WARNING = re.compile(r"WARNING:.*time ?step.*(too large|way too)", re.IGNORECASE)
+
+
+@dataclass
+class ProcessResult:
+    returncode: int
+    wall_time_s: float
+    tail: str
+    warnings: list[str]
+
+
+def _kill_group(proc: subprocess.Popen) -> None:
+    try:
+        os.killpg(proc.pid, signal.SIGKILL)
+    except (ProcessLookupError, PermissionError):
+        pass
+    try:
+        proc.wait(timeout=10)
+    except subprocess.TimeoutExpired:
+        pass
+
+
+def run_process(cmd: list[str], cwd: Path, on_line: Callable[[str], None] | None = None,
+                timeout: float | None = None, screen_file: str = "screen.txt",
+                tail_lines: int = 40) -> ProcessResult:
+    """Run ``cmd`` in ``cwd``; raise a :class:`RunError` subclass on any sign of failure."""
+    cwd = Path(cwd)
+    tail: deque[str] = deque(maxlen=tail_lines)
+    warnings: list[str] = []
+    problem: tuple[type, str] | None = None
+    start = time.monotonic()
+    lines: queue.Queue[str | None] = queue.Queue()
+
+    with (cwd / screen_file).open("w", encoding="utf-8", errors="replace") as screen:
+        proc = subprocess.Popen(cmd, cwd=cwd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                                stdin=subprocess.DEVNULL, start_new_session=True)
+
+        def pump() -> None:
+            assert proc.stdout is not None
+            for raw in proc.stdout:
+                lines.put(raw.decode("utf-8", errors="replace"))
+            lines.put(None)
+
+        reader = threading.Thread(target=pump, daemon=True)
+        reader.start()
+        error_seen_at: float | None = None
+        try:
+            while True:
+                if timeout is not None and time.monotonic() - start > timeout:
+                    _kill_group(proc)
+                    raise RunTimeout(f"LIGGGHTS exceeded the time limit of {timeout:g} s and "
+                                     "was killed", "".join(tail), str(cwd))
+                if error_seen_at is not None and time.monotonic() - error_seen_at > 20:
+                    _kill_group(proc)  # an MPI abort can leave ranks hanging
+                    break
+                try:
+                    line = lines.get(timeout=0.5)
+                except queue.Empty:
+                    continue
+                if line is None:
+                    break
+                screen.write(line)
+                printable = "".join(ch for ch in line if ch.isprintable() or ch in "\n\t")
+                tail.append(printable)
+                if problem is None:
+                    if RE_ERROR.search(line):
+                        kind = LostAtomsError if RE_LOST.search(line) else LiggghtsError
+                        problem = (kind, printable.strip())
+                        error_seen_at = time.monotonic()
+                    elif RE_TIMESTEP_WARNING.search(line):
+                        problem = (UnstableRunError, printable.strip())
+                    else:
+                        m = RE_DANGEROUS.search(line)
+                        if m and int(m.group(1)) > 0:
+                            problem = (UnstableRunError, f"{m.group(1)} dangerous neighbour-list"
+                                       " builds: grains moved more than half the skin between "
+                                       "checks (timestep too large or grains too fast)")
+                if line.startswith("WARNING"):
+                    warnings.append(printable.strip())
+                if on_line is not None:
+                    on_line(line)
+        except KeyboardInterrupt:
+            _kill_group(proc)
+            raise
+        returncode = proc.wait()
+    wall = time.monotonic() - start
+    text_tail = "".join(tail)
+    if problem is not None:
+        kind, message = problem
+        raise kind(message, text_tail, str(cwd))
+    if returncode != 0:
+        raise LiggghtsError(f"LIGGGHTS exited with code {returncode}", text_tail, str(cwd))
+    return ProcessResult(returncode, wall, text_tail, warnings)

@@ -1,0 +1,139 @@
+"""Loading scenes: a TOML file or a bundled preset, plus ``--set key.path=value`` overrides."""
+
+from __future__ import annotations
+
+import copy
+import hashlib
+import json
+import tomllib
+from dataclasses import dataclass, field
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+from .validate import Problem, SceneError, validate
+
+PRESET_PACKAGE = "workbench.scenes"
+
+
+def list_presets() -> list[str]:
+    """Names of the bundled presets (usable wherever a scene file is)."""
+    folder = resources.files(PRESET_PACKAGE) / "presets"
+    return sorted(p.name[:-5] for p in folder.iterdir() if p.name.endswith(".toml"))
+
+
+def preset_text(name: str) -> str:
+    return (resources.files(PRESET_PACKAGE) / "presets" / f"{name}.toml").read_text()
+
+
+def parse_override(item: str) -> tuple[str, Any]:
+    """``"protocol.shear_rate=100"`` -> ``("protocol.shear_rate", 100)``.
+
+    The value is read as a TOML value (numbers, booleans, quoted strings, lists); anything that
+    is not valid TOML is taken as a bare string.
+
+    >>> parse_override("protocol.shear_rate=1e2")
+    ('protocol.shear_rate', 100.0)
+    >>> parse_override("outputs.observables=['phi', 'T_k']")
+    ('outputs.observables', ['phi', 'T_k'])
+    >>> parse_override("contact.model=hooke")
+    ('contact.model', 'hooke')
+    """
+    if "=" not in item:
+        raise SceneError([Problem(item, None, "an override must look like key.path=value")],
+                         "--set")
+    key, text = (s.strip() for s in item.split("=", 1))
+    if key.count(".") != 1:
+        raise SceneError([Problem(key, text, "the key must be section.name, e.g. "
+                                  "protocol.shear_rate")], "--set")
+    try:
+        value = tomllib.loads(f"v = {text}")["v"]
+    except tomllib.TOMLDecodeError:
+        value = text
+    return key, value
+
+
+def apply_overrides(raw: dict[str, Any], overrides: dict[str, Any]) -> dict[str, Any]:
+    out = copy.deepcopy(raw)
+    for key, value in overrides.items():
+        section, name = key.split(".", 1)
+        table = out.setdefault(section, {})
+        if not isinstance(table, dict):
+            raise SceneError([Problem(section, table, "must be a table")], "--set")
+        table[name] = value
+    return out
+
+
+@dataclass(frozen=True)
+class Scene:
+    """A validated scene: the full mapping with defaults filled in."""
+
+    data: dict[str, Any]
+    source: str
+    given: frozenset[str] = field(default_factory=frozenset)
+
+    @property
+    def kind(self) -> str:
+        return self.data["scene"]["kind"]
+
+    @property
+    def name(self) -> str:
+        return self.data["scene"]["name"]
+
+    def __getitem__(self, section: str) -> dict[str, Any]:
+        return self.data[section]
+
+    def get(self, dotted: str) -> Any:
+        section, name = dotted.split(".", 1)
+        return self.data[section][name]
+
+    def canonical_json(self) -> str:
+        """Key-sorted JSON of the full scene: the content that identifies a run."""
+        return json.dumps(self.data, sort_keys=True, separators=(",", ":"))
+
+    def digest(self) -> str:
+        return hashlib.sha256(self.canonical_json().encode()).hexdigest()
+
+    def with_overrides(self, overrides: dict[str, Any]) -> Scene:
+        return scene_from_mapping(apply_overrides(self.data, overrides), self.source)
+
+
+def scene_from_mapping(raw: dict[str, Any], source: str = "scene") -> Scene:
+    data, given = validate(raw, source)
+    return Scene(data, source, frozenset(given))
+
+
+def read_raw(scene_or_preset: str | Path) -> tuple[dict[str, Any], str]:
+    """The raw mapping of a scene file or a preset name."""
+    path = Path(scene_or_preset)
+    text = None
+    if path.suffix == ".toml" or path.exists():
+        if not path.is_file():
+            raise SceneError([Problem(str(path), None, "no such scene file")], str(path))
+        text, source = path.read_text(), str(path)
+    elif str(scene_or_preset) in list_presets():
+        text, source = preset_text(str(scene_or_preset)), f"preset {scene_or_preset}"
+    else:
+        raise SceneError([Problem(str(scene_or_preset), None, "neither a scene file nor a "
+                                  "preset; presets: " + ", ".join(list_presets()))],
+                         str(scene_or_preset))
+    try:
+        return tomllib.loads(text), source
+    except tomllib.TOMLDecodeError as exc:
+        raise SceneError([Problem(source, None, f"not valid TOML: {exc}")], source) from exc
+
+
+def load_scene(scene_or_preset: str | Path, overrides: list[str] | dict[str, Any] | None = None
+               ) -> Scene:
+    """Load, override and validate a scene (file path or preset name).
+
+    >>> s = load_scene("ci-shear", ["protocol.shear_rate=100"])
+    >>> s.kind, s.get("protocol.shear_rate")
+    ('simple_shear', 100.0)
+    """
+    raw, source = read_raw(scene_or_preset)
+    if isinstance(overrides, list):
+        overrides = dict(parse_override(o) for o in overrides)
+    if overrides:
+        raw = apply_overrides(raw, overrides)
+    return scene_from_mapping(raw, source)
