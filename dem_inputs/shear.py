@@ -85,7 +85,9 @@ def render(scene: dict[str, Any]) -> Rendered:
     frames = out["frames"]
     dump_every = max(1, steady_target // frames)
     steady = dump_every * frames
-    series_every = max(10, (dump_every // 2) // 10 * 10)
+    # the LIGGGHTS series is sampled instantaneously on the particle-snapshot steps, so that
+    # its stresses and those assembled from the snapshots describe the same configurations
+    series_every = dump_every
     grow, relax = prot["grow_steps"], prot["relax_steps"]
     grow = int(math.ceil(grow / 10) * 10)  # fix adapt acts every 10 steps: end exactly at 1
     obs = set(out["observables"])
@@ -145,14 +147,14 @@ def render(scene: dict[str, Any]) -> Rendered:
 
     d.section("stage 3: shear; measurements")
     y1, y2 = box.slab
-    ne = series_every // 10
     d.add("compute sa all stress/atom",
           f"region slab block INF INF {fmt(y1)} {fmt(y2)} INF INF units box",
           "compute slab all reduce/region slab sum c_sa[1] c_sa[2] c_sa[3] c_sa[4] c_sa[5] "
           "c_sa[6]",
           "compute ftop top reduce sum fx fy fz", "compute fbot bot reduce sum fx fy fz",
           "variable ytop equal xcm(top,y)",
-          f"fix series all ave/time {ne} 10 {series_every} c_slab[1] c_slab[2] c_slab[3] "
+          f"fix series all ave/time {series_every} 1 {series_every} c_slab[1] c_slab[2] "
+          "c_slab[3] "
           "c_slab[4] c_slab[5] c_slab[6] c_ftop[1] c_ftop[2] c_ftop[3] c_fbot[1] c_fbot[2] "
           "c_fbot[3] v_ytop file series.txt")
     d.add('print "WB stage transient"', f"run {transient}")

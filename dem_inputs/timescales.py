@@ -4,7 +4,7 @@ All functions take SI values (radius in m, density in kg/m^3, modulus in Pa, vel
 and return seconds.
 
 >>> round(rayleigh_time(1e-3, 2500.0, 1e7, 0.3) * 1e5, 3)   # r = 1 mm soft glass-like grain
-8.659
+8.654
 """
 
 from __future__ import annotations

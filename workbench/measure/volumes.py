@@ -11,9 +11,9 @@ def sphere_slab_volume(center, radius, lo: float, hi: float) -> np.ndarray:
     ``V = pi [r^2 s - s^3/3]`` evaluated between the cut heights relative to the centre,
     clipped to ``[-r, r]``. A sphere wholly inside gives ``4/3 pi r^3``:
 
-    >>> float(sphere_slab_volume([0.0], [1.0], -5, 5)[0] / (4 / 3 * np.pi))
+    >>> round(float(sphere_slab_volume([0.0], [1.0], -5, 5)[0] / (4 / 3 * np.pi)), 12)
     1.0
-    >>> float(sphere_slab_volume([0.0], [1.0], 0, 5)[0] / (2 / 3 * np.pi))   # a half
+    >>> round(float(sphere_slab_volume([0.0], [1.0], 0, 5)[0] / (2 / 3 * np.pi)), 12)  # a half
     1.0
     """
     c = np.asarray(center, dtype=float)

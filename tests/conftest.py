@@ -1,0 +1,42 @@
+"""Shared fixtures. Tests marked ``liggghts`` run the real binary and are skipped without it."""
+
+from __future__ import annotations
+
+import shutil
+from pathlib import Path
+
+import pytest
+
+from workbench.runner import profile_for, run_scene
+from workbench.scenes import load_scene
+
+HAVE_LIGGGHTS = shutil.which("liggghts") is not None
+HAVE_MPI = shutil.which("mpirun") is not None
+
+
+def pytest_collection_modifyitems(config, items):
+    skip = pytest.mark.skip(reason="liggghts binary not found (apt-get install liggghts)")
+    skip_mpi = pytest.mark.skip(reason="mpirun not found")
+    for item in items:
+        if "liggghts" in item.keywords and not HAVE_LIGGGHTS:
+            item.add_marker(skip)
+        if "mpi" in item.keywords and not HAVE_MPI:
+            item.add_marker(skip_mpi)
+
+
+@pytest.fixture(scope="session")
+def runs_root(tmp_path_factory) -> Path:
+    return tmp_path_factory.mktemp("runs")
+
+
+@pytest.fixture(scope="session")
+def run_preset(runs_root):
+    """``run_preset(name, overrides=None, np=1)`` -> summary; identical requests share a job."""
+
+    def _run(name: str, overrides: dict | None = None, np: int = 1) -> dict:
+        scene = load_scene(name, overrides or {})
+        root = runs_root / f"np{np}"
+        return run_scene(scene, profile=profile_for(np), progress=False, root=root,
+                         timeout=600)
+
+    return _run

@@ -1,0 +1,127 @@
+"""Real LIGGGHTS plane-shear runs (small cases; CI installs Debian's liggghts).
+
+Independent references: LIGGGHTS's own ``compute stress/atom`` summed over the slab (for the
+stress we assemble from dumps), the wall forces (momentum balance across the gap), Bagnold's
+scaling ``P ~ rate^2`` in the inertial regime, and the applied load (pressure control).
+"""
+
+from __future__ import annotations
+
+import math
+
+import pandas as pd
+import pytest
+
+pytestmark = pytest.mark.liggghts
+
+KEYS = ["n_particles", "phi", "shear_rate", "P", "tau", "mu", "inertial_number", "T_k", "steps",
+        "wall_time_s"]
+
+
+def z_score(a, ea, b, eb):
+    return (a - b) / math.hypot(ea, eb)
+
+
+@pytest.fixture(scope="module")
+def ci_shear(run_preset):
+    return run_preset("ci-shear")
+
+
+def test_ci_shear_summary(ci_shear):
+    s = ci_shear
+    for key in KEYS:
+        assert key in s
+    for key in ("phi", "shear_rate", "P", "tau", "mu", "inertial_number", "T_k"):
+        assert math.isfinite(s[f"{key}_err"]) and s[f"{key}_err"] > 0
+    assert s["n_particles"] == 1000
+    # friction 0.5 at phi = 0.55: dense-inertial flow, mu between the quasi-static value of
+    # frictional spheres (~0.3) and the Coulomb bound of the grains (0.5 + a margin)
+    assert 0.3 < s["mu"] < 0.65
+    assert s["P"] > 0 and s["T_k"] > 0
+    assert abs(s["phi"] - 0.55) < 0.01
+    assert 0.01 < s["inertial_number"] < 1.0
+    # sigma_s of simple shear exceeds sqrt(2) tau only by the normal-stress differences
+    assert s["sigma_s"] >= math.sqrt(2) * s["tau"] * 0.99
+
+
+def test_stress_agrees_with_liggghts_and_walls(ci_shear):
+    s = ci_shear
+    # LIGGGHTS's own per-atom stress over the same slab (mean-flow kinetic term included)
+    assert abs(s["P"] / s["P_check"] - 1) < 0.02
+    assert abs(s["tau"] / s["tau_check"] - 1) < 0.02
+    # momentum balance: the shear stress and sigma_yy are carried unchanged to the walls
+    assert abs(z_score(s["tau"], s["tau_err"], s["tau_wall"], s["tau_wall_err"])) < 3
+    assert abs(z_score(s["sigma_yy"], s["sigma_yy_err"], s["sigma_yy_wall"],
+                       s["sigma_yy_wall_err"])) < 3
+
+
+def test_shear_stress_profile_is_uniform(ci_shear):
+    prof = pd.read_csv(f"{ci_shear['job_dir']}/profiles.csv")
+    lo, hi = 3.0, prof.y_d.max() - 3.0  # away from the wall layers
+    inner = prof[(prof.y_d > lo) & (prof.y_d < hi)]
+    spread = inner.tau_contact_Pa.std() / inner.tau_contact_Pa.mean()
+    assert spread < 0.1
+
+
+def test_rerun_is_cached(ci_shear, run_preset):
+    again = run_preset("ci-shear")
+    assert again["cached"] is True and again["P"] == ci_shear["P"]
+
+
+def test_bagnold_scaling(ci_shear, run_preset):
+    """Inertial regime: P / rate^2 is rate-independent (Bagnold). The bulk rate measured from
+    the velocity profile is used: the walls slip more at the higher rate."""
+    fast = run_preset("ci-shear", {"protocol.shear_rate": 100.0})
+    slow = ci_shear
+    ratio = fast["P"] / slow["P"]
+    ratio_err = ratio * math.hypot(fast["P_err"] / fast["P"], slow["P_err"] / slow["P"])
+    rate2 = (fast["shear_rate"] / slow["shear_rate"]) ** 2
+    rate2_err = rate2 * 2 * math.hypot(fast["shear_rate_err"] / fast["shear_rate"],
+                                       slow["shear_rate_err"] / slow["shear_rate"])
+    assert 1.5 < fast["shear_rate"] / slow["shear_rate"] < 2.5
+    assert abs(z_score(ratio, ratio_err, rate2, rate2_err)) < 2
+    # and mu, a function of I alone, stays within its errors (I is nearly unchanged)
+    assert abs(z_score(fast["mu"], fast["mu_err"], slow["mu"], slow["mu_err"])) < 3
+
+
+@pytest.mark.mpi
+def test_two_ranks_give_the_same_means(ci_shear, run_preset):
+    """--np 2: a different trajectory (domain decomposition), the same statistics.
+    Criterion fixed beforehand: every mean within 3 combined standard errors."""
+    par = run_preset("ci-shear", np=2)
+    assert par["np"] == 2 and par["n_particles"] == 1000
+    for key in ("P", "tau", "mu", "phi", "T_k", "shear_rate"):
+        assert abs(z_score(par[key], par[f"{key}_err"], ci_shear[key],
+                           ci_shear[f"{key}_err"])) < 3, key
+
+
+def test_dense_stiffness_dominated_case(run_preset):
+    """phi = 0.63 (above frictional jamming): runs without lost atoms (thermo_modify lost error
+    would abort), P is elastic (orders above the Bagnold scale) and the profile is S-shaped:
+    the central rate exceeds the nominal one and the layers next to the walls barely shear."""
+    s = run_preset("shear-dense")
+    assert s["n_particles"] == 1000 and s["P"] > 0
+    bagnold = s["rho_p"] * s["d"] ** 2 * s["shear_rate"] ** 2
+    assert s["P"] / bagnold > 100
+    assert s["shear_rate"] > 1.2 * s["shear_rate_nominal"]
+    prof = pd.read_csv(f"{s['job_dir']}/profiles.csv")
+    grad = prof.vx_m_per_s.diff() / prof.y_m.diff()
+    centre = grad.iloc[len(grad) // 2 - 1: len(grad) // 2 + 2].mean()
+    edge = grad.iloc[[2, len(grad) - 2]].mean()
+    assert edge < 0.5 * centre
+
+
+def test_dilute_fast_case(run_preset):
+    """phi = 0.30 at 400/s: a sheared granular gas, no lost atoms, collisional stresses."""
+    s = run_preset("shear-dilute")
+    assert s["n_particles"] == 600
+    assert abs(s["phi"] - 0.30) < 0.01
+    assert s["P"] > 0 and s["T_k"] > 0
+    assert s["P_kinetic"] / s["P"] > 0.2  # streaming stress matters in a gas
+
+
+def test_pressure_control_holds_the_load(run_preset):
+    s = run_preset("shear-pressure")
+    assert s["control"] == "pressure"
+    assert abs(s["sigma_yy_wall"] / s["pressure_target"] - 1) < 0.05
+    assert abs(s["sigma_yy"] / s["pressure_target"] - 1) < 0.05 + 3 * s["sigma_yy_err"] / 200
