@@ -5,15 +5,20 @@ elastic strain in Voigt order; ``eps_s = integral of v_s dt``, the accumulated s
 
     dT_g/dt  = -R_T [T_g^2 - f^2 v_s^2 - T_e^2]                       (Tg1, uniform)
     du*/dt   = v* - lam T_g u*  [- (Omega u* - u* Omega)]              (eqU2 [+ Jaumann])
-    dDelta/dt = -v_ll + alpha1 u*:v* - lam1 T_g Delta                   (eqD2)
+    dDelta/dt = -v_ll + alpha1 u*:v* - lam1 T_g Delta                   (eqD2, Delta >= 0)
     drho/dt  = -rho v_ll                                                (continuity)
 
-``Omega_ik = (nabla_i v_k - nabla_k v_i)/2``. Under constant pressure the volumetric rate
+``Omega_ik = (nabla_i v_k - nabla_k v_i)/2``. ``Delta >= 0`` is kept as a complementarity
+condition: at ``Delta = 0`` a dilating (or unloading) rate does not drive Delta negative, the
+grains simply lose contact (e.g. on the reversible compaction branch when T_e is raised). Under constant pressure the volumetric rate
 ``v_ll`` is the one that keeps ``P = P_Delta + P_T`` constant (obtained by differentiating the
-constraint, so it is exact up to the integration error, which is reported). Under a
-prescribed shear stress the shear rate along the direction of ``u*`` is the one that keeps
-``pi_s`` constant (and, with a pressure, ``v_ll`` too); started on the stationary manifold this
-is the paper's eq. sta2 (elastic strain frozen, ``f v_s = T_g sqrt(pi_s/pi_c)``).
+constraint, so it is exact up to the integration error). Under a prescribed shear stress the
+model is the paper's eq. sta2: the elastic strain is held at the stationary values that carry
+``pi_s`` and only T_g (and the strain eps_s) evolve, with ``v_s = lam T_g u_s``, i.e.
+``f v_s = T_g sqrt(pi_s/pi_c)``. (Solving instead for the v_s that keeps pi_s constant while
+u_s and Delta move was tried: the constant-stress state is then unstable along the line
+pi_s = const, at the elastic rate lam T_g, and the integration stalls.) The stress-controlled
+protocol is implemented at constant density only.
 
 The right-hand side is assembled from the enabled effects only (see ``effects``). The
 integration is stiff (``Radau``/``BDF``/``LSODA``) with an analytic Jacobian for constant
@@ -157,8 +162,6 @@ class HomogeneousModel:
     # -- right-hand side ----------------------------------------------------------------------
     def rates(self, t: float, y: np.ndarray) -> tuple[np.ndarray, float, float]:
         """``(vstar6, v_ll, v_s)`` actually applied at state ``y``."""
-        T, u6, delta, rho = y[IT], y[IU], y[ID], y[IR]
-        lam, lam1, alpha1, R_T, _, f = self.coeffs(rho)
         if self.p.stress_controlled:
             return self._stress_rates(t, y)
         vstar6, v_ll, _ = self.kinematics(t)
@@ -179,36 +182,14 @@ class HomogeneousModel:
         return (pT * d[IT] + float(np.dot(pu, d[IU])) + pD * d[ID]) / denom
 
     def _stress_rates(self, t, y):
-        T, u6, delta, rho = y[IT], y[IU], y[ID], y[IR]
-        if self._direction is None:
-            us = math.sqrt(dot6(u6, u6))
-            self._direction = u6 / us
-        n = self._direction
-        lam, lam1, alpha1, R_T, _, f = self.coeffs(rho)
+        """Eq. sta2: the elastic strain is held (on the stationary manifold it carries pi_s),
+        so du_s = 0 gives the shear rate ``v_s = lam T_g u_s`` along the direction of u*."""
+        T, u6, rho = y[IT], y[IU], y[IR]
         us = math.sqrt(dot6(u6, u6))
-        # d ln(pi_s)/dt = du_s/u_s + dDelta/(2 Delta) [+ d ln A/drho drho] = 0, linear in v_s
-        # and v_ll: du_s = v_s - lam T u_s, dDelta = a1 u_s v_s - lam1 T Delta - v_ll.
-        a1 = alpha1 if "dilatancy" in self.eff else 0.0
-        row1 = np.array([1.0 / us + a1 * us / (2 * delta), -1.0 / (2 * delta)])
-        rhs1 = lam * T + lam1 * T / 2.0
-        if self.p.pressure is None or "density_variation" not in self.eff:
-            v_s = rhs1 / row1[0]
-            return v_s * n, 0.0, v_s
-        dlnA = self.m.dB_drho(rho) / self.m.B(rho)
-        row1[1] -= dlnA * rho
-        # dP/dt = 0 with the same unknowns
-        P, pT, pu, pD, pR = self.pressure_parts(T, u6, delta, rho)
-        pus = dot6(pu / W6, n)  # dP/du_s along n
-        # du_s = v_s - lam T u_s; dT depends on v_s via f^2 v_s^2 (nonlinear): linearise
-        # around the v_s of the constant-density solve and iterate twice
-        v_s = rhs1 / row1[0]
-        v_ll = 0.0
-        for _ in range(3):
-            dT = self._dT(T, v_s, R_T, f, t)
-            row2 = np.array([pus + pD * a1 * us, -(pD + rho * pR)])
-            rhs2 = pus * lam * T * us + pD * lam1 * T * delta - pT * dT
-            v_s, v_ll = np.linalg.solve(np.array([row1, row2]), np.array([rhs1, rhs2]))
-        return v_s * n, float(v_ll), float(v_s)
+        if self._direction is None:
+            self._direction = u6 / us
+        v_s = self.coeffs(rho)[0] * T * us
+        return v_s * self._direction, 0.0, v_s
 
     def _dT(self, T, v_s, R_T, f, t):
         te = self.T_e(t)
@@ -220,18 +201,25 @@ class HomogeneousModel:
         v_s = math.sqrt(dot6(vstar6, vstar6))
         dy = np.zeros(NY)
         dy[IT] = self._dT(T, v_s, R_T, f, t)
-        if self.p.stress_controlled:
-            du = vstar6 - lam * T * u6
-        else:
-            du = vstar6 - lam * T * u6
-            if "objective" in self.eff:
-                _, _, omega = self.kinematics(t)
-                uu = to33(u6)
-                du = du - to6(omega @ uu - uu @ omega)
+        if self.p.stress_controlled:  # eq. sta2: the elastic strain is held
+            # -R_T T^2 (1 - (lam f u_s)^2) + R_T T_e^2, written without the cancellation of
+            # T^2 - f^2 v_s^2 (pi_s/pi_c = (lam f u_s)^2 may be 1 - 1e-9)
+            te = self.T_e(t)
+            x = (lam * f) ** 2 * dot6(u6, u6)
+            dy[IT] = -R_T * (T * T * (1.0 - x) - te * te)
+            dy[IE] = v_s
+            return dy
+        du = vstar6 - lam * T * u6
+        if "objective" in self.eff:
+            _, _, omega = self.kinematics(t)
+            uu = to33(u6)
+            du = du - to6(omega @ uu - uu @ omega)
         dy[IU] = du
         dD = -v_ll - lam1 * T * delta
         if "dilatancy" in self.eff:
             dD += alpha1 * dot6(u6, vstar6)
+        if delta <= 0.0 and dD < 0.0:
+            dD = 0.0  # grains out of contact carry no elastic strain: Delta >= 0
         dy[ID] = dD
         if "density_variation" in self.eff:
             dy[IR] = -rho * v_ll
@@ -245,11 +233,17 @@ class HomogeneousModel:
         return self._rhs_at(t, y, vstar6, v_ll)
 
     def jac(self, t: float, y: np.ndarray) -> np.ndarray:
-        """Analytic Jacobian for prescribed kinematics at constant coefficients; a
+        """Analytic Jacobian for prescribed kinematics or stress at constant coefficients; a
         finite-difference column for rho (f and B depend on it)."""
         self.n_jac += 1
         T, u6, delta, rho = y[IT], y[IU], y[ID], y[IR]
         lam, lam1, alpha1, R_T, _, f = self.coeffs(rho)
+        if self.p.stress_controlled:  # only T_g and eps_s move (eq. sta2)
+            J = np.zeros((NY, NY))
+            us2 = dot6(u6, u6)
+            J[IT, IT] = -2.0 * R_T * T * (1.0 - (lam * f) ** 2 * us2)
+            J[IE, IT] = lam * math.sqrt(us2)
+            return J
         vstar6, v_ll, _ = self.kinematics(t)
         if "density_variation" not in self.eff:
             v_ll = 0.0
@@ -273,6 +267,24 @@ class HomogeneousModel:
         yp[IR] += h
         ym[IR] -= h
         J[:, IR] = (self._rhs_at(t, yp, vstar6, v_ll) - self._rhs_at(t, ym, vstar6, v_ll)) / (2 * h)
+        return J
+
+    def fd_jac(self, t: float, y: np.ndarray, scale: np.ndarray) -> np.ndarray:
+        """Central-difference Jacobian with steps set by the state's scales (used under stress
+        or pressure control, where v_s or v_ll are implicit functions of the state)."""
+        self.n_jac += 1
+        J = np.empty((NY, NY))
+        # strain steps follow the current strains: near Delta -> 0 a step in u* larger than
+        # Delta would probe the non-convex region (u_s/Delta above sqrt(2B/A))
+        local = scale.copy()
+        strain = max(abs(y[ID]), math.sqrt(abs(dot6(y[IU], y[IU]))))
+        local[IU] = local[ID] = max(1e-3 * strain, 1e-12 * scale[ID])
+        for k in range(NY):
+            h = 1e-7 * max(abs(y[k]), local[k])
+            yp, ym = y.copy(), y.copy()
+            yp[k] += h
+            ym[k] -= h
+            J[:, k] = (self.rhs(t, yp) - self.rhs(t, ym)) / (2 * h)
         return J
 
     # -- diagnostics ----------------------------------------------------------------------------
@@ -349,14 +361,15 @@ def simulate_homogeneous(material: Material, protocol: Protocol, t_end: float,
     """
     model = HomogeneousModel(material, protocol, effects)
     y0 = _initial_state(model, initial)
-    scale = np.ones(NY)
+    # characteristic scales: strains by the largest of the initial and critical strains (an
+    # absolute tolerance far below round-off of the non-zero components stalls the step size)
+    cs0 = critical_state(material, y0[IR])
+    strain = max(abs(y0[ID]), math.sqrt(dot6(y0[IU], y0[IU])), cs0.Delta_c, cs0.u_c)
+    scale = np.full(NY, strain)
     scale[IT] = max(abs(y0[IT]), 1e-300)
-    scale[IU] = 1e-9
-    scale[ID] = 1e-9
     scale[IR] = y0[IR]
-    scale[IE] = 1e-9
     if atol is None:
-        atol_v = rtol * scale * 1e-3
+        atol_v = rtol * 1e-3 * scale
         atol_v[IT] = rtol * 1e-12 * max(abs(y0[IT]), 1.0)
     else:
         atol_v = atol
@@ -364,8 +377,11 @@ def simulate_homogeneous(material: Material, protocol: Protocol, t_end: float,
 
     events = []
 
+    _, _, v_s0 = model.rates(0.0, y0)
+    t_ref = max(y0[IT], material.f(y0[IR]) * v_s0, model.T_e(0.0), 1e-300)
+
     def ev_runaway(t, y):
-        return RUNAWAY_FACTOR * max(y0[IT], 1e-300) - y[IT]
+        return RUNAWAY_FACTOR * t_ref - y[IT]
 
     ev_runaway.terminal = True
     events.append(("runaway", ev_runaway))
@@ -402,8 +418,15 @@ def simulate_homogeneous(material: Material, protocol: Protocol, t_end: float,
     events.append(("domain", ev_domain))
 
     fun = model.rhs
-    jac = model.jac if (jacobian == "analytic" and not protocol.stress_controlled
-                        and protocol.pressure is None and method != "RK45") else None
+    if jacobian == "analytic" and protocol.pressure is None:
+        jac = model.jac
+    elif jacobian == "analytic":
+        fd_scale = scale.copy()
+
+        def jac(t, y):
+            return model.fd_jac(t, y, fd_scale)
+    else:
+        jac = None
     kwargs = {"rtol": rtol, "atol": atol_v, "max_step": max_step}
     if first_step is not None:
         kwargs["first_step"] = first_step
@@ -416,12 +439,16 @@ def simulate_homogeneous(material: Material, protocol: Protocol, t_end: float,
         return _failed(model, y0, str(exc))
     status = "finished" if sol.status == 0 else "failed"
     message = sol.message
+    t_out, y_out = sol.t, sol.y
     if sol.status == 1:
-        for (name, _), te in zip(events, sol.t_events, strict=True):
+        for (name, _), te, ye in zip(events, sol.t_events, sol.y_events, strict=True):
             if len(te):
                 status, message = name, f"stopped at t = {te[0]:.6g} s: {name}"
+                if not len(t_out) or t_out[-1] < te[0]:  # keep the state where it stopped
+                    t_out = np.append(t_out, te[0])
+                    y_out = np.hstack([y_out.reshape(NY, -1), ye[0][:, None]])
                 break
-    return _collect(model, sol.t, sol.y, status, message, sol.success and status == "finished")
+    return _collect(model, t_out, y_out, status, message, sol.success and status == "finished")
 
 
 def _failed(model, y0, message) -> HomogeneousResult:

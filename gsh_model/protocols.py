@@ -102,6 +102,9 @@ def shear_stress(pi_s: float, *, pressure: float | None = None, T_e: Scalar | No
     rate follows as ``v_s = lam T_g u_s = T_g sqrt(pi_s/pi_c) / f``."""
     if pi_s < 0:
         raise ValueError(f"pi_s = {pi_s!r} must be >= 0")
+    if pressure is not None:
+        raise ValueError("shear_stress is implemented at constant density only (eq. sta2 holds "
+                         "the elastic strain and the density)")
     return Protocol("shear_stress", pi_s=float(pi_s), T_e=_fn(T_e), pressure=pressure)
 
 
