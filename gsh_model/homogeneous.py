@@ -10,9 +10,10 @@ elastic strain in Voigt order; ``eps_s = integral of v_s dt``, the accumulated s
 
 ``Omega_ik = (nabla_i v_k - nabla_k v_i)/2``. ``Delta >= 0`` is kept as a complementarity
 condition: at ``Delta = 0`` a dilating (or unloading) rate does not drive Delta negative, the
-grains simply lose contact (e.g. on the reversible compaction branch when T_e is raised). Under constant pressure the volumetric rate
-``v_ll`` is the one that keeps ``P = P_Delta + P_T`` constant (obtained by differentiating the
-constraint, so it is exact up to the integration error). Under a prescribed shear stress the
+grains simply lose contact (e.g. on the reversible compaction branch when T_e is raised).
+Under constant pressure the volumetric rate ``v_ll`` is the one that keeps
+``P = P_Delta + P_T`` constant (obtained by differentiating the constraint, so it is exact up
+to the integration error). Under a prescribed shear stress the
 model is the paper's eq. sta2: the elastic strain is held at the stationary values that carry
 ``pi_s`` and only T_g (and the strain eps_s) evolve, with ``v_s = lam T_g u_s``, i.e.
 ``f v_s = T_g sqrt(pi_s/pi_c)``. (Solving instead for the v_s that keeps pi_s constant while
@@ -466,4 +467,6 @@ def _collect(model, t, y, status, message, success) -> HomogeneousResult:
         P_T=np.array([o["P_T"] for o in obs]), sigma=np.array([o["sigma"] for o in obs]),
         sigma_s=np.array([o["sigma_s"] for o in obs]), pi_s=np.array([o["pi_s"] for o in obs]),
         entropy_production=np.array([o["ent"] for o in obs]), status=status, message=message,
-        success=success, n_rhs=model.n_rhs, n_jac=model.n_jac, effects=model.eff)
+        success=success, n_rhs=model.n_rhs, n_jac=model.n_jac, effects=model.eff,
+        extra={"min_T_g": float(np.min(y[IT])), "min_Delta": float(np.min(y[ID])),
+               "min_entropy_production": float(min(o["ent"] for o in obs))})

@@ -11,7 +11,7 @@ Simple shear along x with gradient along y has ``nabla_y v_x = gamma_dot``; its
 v_s``.
 
 >>> p = shear_rate(2.0)
->>> p.grad_v(0.0)[1, 0] == 2.0 * 2 ** 0.5
+>>> bool(p.grad_v(0.0)[1, 0] == 2.0 * 2 ** 0.5)
 True
 """
 

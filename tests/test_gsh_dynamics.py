@@ -237,6 +237,7 @@ def test_invariants_over_twelve_decades_of_rate(log_vs, t_mult, delta0, tg_ratio
     assert np.all(res.T_g >= 0) and np.all(res.Delta >= 0)
     assert np.all(res.entropy_production >= 0)
     assert np.all(np.isfinite(res.P))
+    assert res.extra["min_T_g"] >= 0 and res.extra["min_entropy_production"] >= 0
 
 
 def test_near_close_packing_b_diverges_but_the_run_is_stable():

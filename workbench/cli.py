@@ -87,6 +87,30 @@ def cmd_render(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_gsh(args: argparse.Namespace) -> int:
+    from gsh_model import scene as gsh_scene
+
+    try:
+        result, summary = gsh_scene.integrate(gsh_scene.load(args.scene))
+    except (gsh_scene.ContinuumSceneError, ValueError) as exc:
+        print(f"workbench gsh: {exc}", file=sys.stderr)
+        return 2
+    out = Path(args.out or f"runs/gsh-{Path(args.scene).stem}")
+    summary["files"] = gsh_scene.write_outputs(result, out)
+    (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
+    if args.json:
+        print(json.dumps(summary, indent=2))
+    else:
+        f = summary["final"]
+        print(f"GSH {summary['protocol']}: {summary['status']} after {summary['n_rhs']} "
+              f"right-hand-side evaluations")
+        print(f"  final: T_g = {f['T_g']:.6g} 1/s, u_s = {f['u_s']:.6g}, Delta = "
+              f"{f['Delta']:.6g}, rho = {f['rho']:.6g} kg/m^3, P = {f['P']:.6g} Pa, "
+              f"sigma_s = {f['sigma_s']:.6g} Pa")
+        print(f"  wrote {summary['files']['csv']} and {summary['files']['png']}")
+    return 0 if summary["success"] or summary["status"] != "failed" else 1
+
+
 def cmd_presets(args: argparse.Namespace) -> int:
     import tomllib
 
@@ -120,6 +144,13 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--set", action="append", metavar="KEY.PATH=VALUE")
     s.add_argument("--out", required=True)
     s.set_defaults(func=cmd_render)
+
+    g = sub.add_parser("gsh", help="integrate a continuum (GSH) scene: CSV, PNG and a summary")
+    g.add_argument("scene", help="continuum scene TOML, or a bundled example "
+                   "(critical-approach, creep)")
+    g.add_argument("--out", help="output folder (default runs/gsh-<name>)")
+    g.add_argument("--json", action="store_true")
+    g.set_defaults(func=cmd_gsh)
 
     ls = sub.add_parser("presets", help="list the bundled scene presets")
     ls.set_defaults(func=cmd_presets)

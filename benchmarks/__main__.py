@@ -1,0 +1,22 @@
+"""Run every benchmark: ``python -m benchmarks [names...]``."""
+
+from __future__ import annotations
+
+import sys
+
+from . import gsh_accuracy
+
+BENCHMARKS = {"gsh_accuracy": gsh_accuracy.main}
+
+
+def main(argv: list[str]) -> int:
+    names = argv or list(BENCHMARKS)
+    for name in names:
+        if name not in BENCHMARKS:
+            print(f"unknown benchmark {name!r}; known: {', '.join(BENCHMARKS)}")
+            return 2
+        BENCHMARKS[name]()
+    return 0
+
+
+raise SystemExit(main(sys.argv[1:]))

@@ -1,0 +1,191 @@
+"""Continuum scenes: a TOML file that names a material, a protocol, an initial state and the
+integration settings, for ``workbench gsh``.
+
+```toml
+[material]            # overrides of Material.default(); rho in kg/m^3
+lam1 = 2000.0
+[protocol]
+kind = "shear_rate"   # shear_rate | cessation | shear_stress | cyclic | agitation | triaxial
+v_s = 10.0            # 1/s (|v*_ij|; simple shear has gamma_dot = sqrt(2) v_s)
+# pressure = 8000.0   # Pa: constant pressure instead of constant density
+# T_e = 5.0           # 1/s: external agitation
+[initial]
+T_g = 0.0
+u_s = 0.0
+Delta = 2e-4
+rho = 1500.0
+[run]
+t_end = 0.01          # s; or t_end_strain = 5.0 (in units of the shear strain v_s t)
+rtol = 1e-8
+method = "Radau"
+n_out = 400
+effects = { objective = false }
+```
+
+``shear_stress`` takes ``pi_s`` (Pa) or ``pi_s_over_pi_c``; ``cyclic`` takes ``amplitude``
+and ``period``; ``agitation`` takes ``T_e``; ``triaxial`` takes ``rate``.
+"""
+
+from __future__ import annotations
+
+import tomllib
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from . import protocols
+from .critical import critical_state
+from .homogeneous import HomogeneousResult, simulate_homogeneous
+from .material import Material
+
+PROTOCOL_KEYS = {
+    "shear_rate": {"v_s"}, "cessation": set(), "shear_stress": set(),
+    "cyclic": {"amplitude", "period"}, "agitation": {"T_e"}, "triaxial": {"rate"},
+}
+OPTIONAL = {"pressure", "T_e", "pi_s", "pi_s_over_pi_c", "kind"}
+RUN_KEYS = {"t_end", "t_end_strain", "rtol", "method", "n_out", "effects"}
+INITIAL_KEYS = {"T_g", "u_s", "Delta", "rho"}
+
+
+class ContinuumSceneError(ValueError):
+    pass
+
+
+def examples() -> list[str]:
+    folder = resources.files("gsh_model") / "examples"
+    return sorted(p.name[:-5] for p in folder.iterdir() if p.name.endswith(".toml"))
+
+
+def load(path_or_name: str | Path) -> dict[str, Any]:
+    path = Path(path_or_name)
+    if path.is_file():
+        text = path.read_text()
+    elif str(path_or_name) in examples():
+        text = (resources.files("gsh_model") / "examples" / f"{path_or_name}.toml").read_text()
+    else:
+        raise ContinuumSceneError(f"{path_or_name}: no such file or example (examples: "
+                                  f"{', '.join(examples())})")
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ContinuumSceneError(f"{path_or_name}: not valid TOML: {exc}") from exc
+
+
+def build(raw: dict[str, Any]):
+    """``(material, protocol, initial, run_settings)`` from a raw continuum scene."""
+    for section in raw:
+        if section not in ("material", "protocol", "initial", "run", "scene"):
+            raise ContinuumSceneError(f"unknown section [{section}]; allowed: material, "
+                                      "protocol, initial, run")
+    base = Material.default()
+    mat_raw = raw.get("material", {})
+    unknown = set(mat_raw) - set(base.__dataclass_fields__)
+    if unknown:
+        raise ContinuumSceneError(f"material: unknown key(s) {sorted(unknown)}; allowed: "
+                                  + ", ".join(base.__dataclass_fields__))
+    material = base.replace(**mat_raw) if mat_raw else base
+    prot = dict(raw.get("protocol", {}))
+    kind = prot.get("kind", "shear_rate")
+    if kind not in PROTOCOL_KEYS:
+        raise ContinuumSceneError(f"protocol.kind = {kind!r}; allowed: "
+                                  + ", ".join(PROTOCOL_KEYS))
+    missing = PROTOCOL_KEYS[kind] - set(prot)
+    if missing:
+        raise ContinuumSceneError(f"protocol: kind {kind!r} needs {sorted(missing)}")
+    extra = set(prot) - PROTOCOL_KEYS[kind] - OPTIONAL
+    if extra:
+        raise ContinuumSceneError(f"protocol: unknown key(s) {sorted(extra)} for kind {kind!r}")
+    initial = {"T_g": 0.0, "u_s": 0.0, "Delta": 1e-4, "rho": 1500.0, **raw.get("initial", {})}
+    if set(initial) - INITIAL_KEYS:
+        raise ContinuumSceneError(f"initial: unknown key(s) {sorted(set(initial) - INITIAL_KEYS)}")
+    common = {"pressure": prot.get("pressure"), "T_e": prot.get("T_e")}
+    if kind == "shear_rate":
+        protocol = protocols.shear_rate(prot["v_s"], **common)
+    elif kind == "cessation":
+        protocol = protocols.cessation(**common)
+    elif kind == "cyclic":
+        protocol = protocols.cyclic(prot["amplitude"], prot["period"], **common)
+    elif kind == "agitation":
+        protocol = protocols.agitation(prot["T_e"], pressure=prot.get("pressure"))
+    elif kind == "triaxial":
+        protocol = protocols.triaxial(prot["rate"], **common)
+    else:
+        pi_s = prot.get("pi_s")
+        if pi_s is None:
+            if "pi_s_over_pi_c" not in prot:
+                raise ContinuumSceneError("protocol: shear_stress needs pi_s or pi_s_over_pi_c")
+            pi_s = prot["pi_s_over_pi_c"] * critical_state(material, initial["rho"]).pi_c
+        protocol = protocols.shear_stress(pi_s, **common)
+    run = dict(raw.get("run", {}))
+    if set(run) - RUN_KEYS:
+        raise ContinuumSceneError(f"run: unknown key(s) {sorted(set(run) - RUN_KEYS)}")
+    if "t_end" not in run:
+        if "t_end_strain" not in run or kind != "shear_rate":
+            raise ContinuumSceneError("run: give t_end (s), or t_end_strain with shear_rate")
+        run["t_end"] = run["t_end_strain"] / prot["v_s"]
+    if not run["t_end"] > 0:
+        raise ContinuumSceneError(f"run.t_end = {run['t_end']!r}; allowed value > 0")
+    return material, protocol, initial, run
+
+
+def integrate(raw: dict[str, Any]) -> tuple[HomogeneousResult, dict[str, Any]]:
+    material, protocol, initial, run = build(raw)
+    t_end = float(run["t_end"])
+    n_out = int(run.get("n_out", 400))
+    result = simulate_homogeneous(material, protocol, t_end, initial,
+                                  effects=run.get("effects"), rtol=float(run.get("rtol", 1e-8)),
+                                  method=run.get("method", "Radau"),
+                                  t_eval=np.linspace(0.0, t_end, n_out))
+    cs = critical_state(material, initial["rho"])
+    summary = {
+        "status": result.status, "message": result.message, "success": result.success,
+        "n_rhs": result.n_rhs, "n_jac": result.n_jac, "t_end": float(result.t[-1]),
+        "final": {"T_g": float(result.T_g[-1]), "u_s": float(result.u_s[-1]),
+                  "Delta": float(result.Delta[-1]), "rho": float(result.rho[-1]),
+                  "P": float(result.P[-1]), "sigma_s": float(result.sigma_s[-1]),
+                  "mu_s": float(result.sigma_s[-1] / result.P[-1]) if result.P[-1] else None},
+        "critical_state": {"rho": cs.rho, "P_c": cs.P_c, "pi_c": cs.pi_c, "u_c": cs.u_c,
+                           "Delta_c": cs.Delta_c, "f": cs.f, "e_p": cs.e_p, "e_s": cs.e_s,
+                           "mu1": cs.mu1, "mu2": cs.mu2},
+        "effects": sorted(result.effects), "protocol": protocol.name,
+    }
+    return result, summary
+
+
+def write_outputs(result: HomogeneousResult, out: Path) -> dict[str, str]:
+    """``timeseries.csv`` (SI units in the column names) and ``timeseries.png``."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import pandas as pd
+
+    out.mkdir(parents=True, exist_ok=True)
+    df = pd.DataFrame({"t_s": result.t, "T_g_per_s": result.T_g, "u_s": result.u_s,
+                       "Delta": result.Delta, "rho_kg_m3": result.rho, "eps_s": result.eps_s,
+                       "v_s_per_s": result.v_s, "P_Pa": result.P, "P_Delta_Pa": result.P_Delta,
+                       "P_T_Pa": result.P_T, "sigma_s_Pa": result.sigma_s,
+                       "pi_s_Pa": result.pi_s})
+    csv = out / "timeseries.csv"
+    df.to_csv(csv, index=False)
+    fig, axes = plt.subplots(2, 2, figsize=(9, 6.5), sharex=True)
+    for ax, (col, label) in zip(axes.flat, [("T_g_per_s", "T_g (1/s)"), ("u_s", "u_s"),
+                                            ("Delta", "Delta"), ("P_Pa", "P, sigma_s (Pa)")],
+                                strict=True):
+        ax.plot(df.t_s, df[col], label=col)
+        if col == "P_Pa":
+            ax.plot(df.t_s, df.sigma_s_Pa, label="sigma_s_Pa")
+            ax.legend()
+        ax.set_ylabel(label)
+    for ax in axes.flat:
+        ax.ticklabel_format(axis="both", style="sci", scilimits=(-3, 4))
+    for ax in axes[1]:
+        ax.set_xlabel("t (s)")
+    fig.suptitle(f"GSH homogeneous run: {result.status}")
+    fig.tight_layout()
+    png = out / "timeseries.png"
+    fig.savefig(png, dpi=110)
+    plt.close(fig)
+    return {"csv": str(csv), "png": str(png)}
