@@ -108,6 +108,9 @@ def render(scene: dict[str, Any]) -> Rendered:
     d.section("stage 1: grow to the target packing at zero friction, then relax")
     d.add(*material_lines(scene, len(classes), friction=0.0, rolling=0.0, cohesion=0.0))
     d.add(f"pair_style gran {models}", "pair_coeff * *", "fix integr all nve/sphere")
+    if want_contacts:  # LIGGGHTS wants this compute defined before the first run
+        d.add("compute pgl all pair/gran/local pos vel id force force_normal force_tangential "
+              "torque history contactArea delta contactPoint")
     d.add(*thermo_lines(out["thermo_every"]))
     d.add(f"variable grow equal {fmt(s0)}+(1.0-{fmt(s0)})*elapsed/{grow}")
     for k, dk in enumerate(classes, start=1):
@@ -165,9 +168,7 @@ def render(scene: dict[str, Any]) -> Rendered:
         d.add(f"dump parts all custom {dump_every} dump.particles " + " ".join(cols),
               "dump_modify parts sort id")
     if want_contacts:
-        d.add("compute pgl all pair/gran/local pos vel id force force_normal force_tangential "
-              "torque history contactArea delta contactPoint",
-              f"dump contacts all local {dump_every} dump.contacts index "
+        d.add(f"dump contacts all local {dump_every} dump.contacts index "
               + " ".join(f"c_pgl[{i}]" for i in range(1, 36)))
     d.add('print "WB stage steady"', f"run {steady}", 'print "WB done"')
 

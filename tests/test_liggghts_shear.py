@@ -125,3 +125,31 @@ def test_pressure_control_holds_the_load(run_preset):
     assert s["control"] == "pressure"
     assert abs(s["sigma_yy_wall"] / s["pressure_target"] - 1) < 0.05
     assert abs(s["sigma_yy"] / s["pressure_target"] - 1) < 0.05 + 3 * s["sigma_yy_err"] / 200
+
+
+SHORT = {"protocol.strain": 3.0, "protocol.steady_strain": 1.0, "protocol.grow_steps": 2000,
+         "protocol.relax_steps": 1000}
+
+
+@pytest.mark.parametrize("extra", [
+    {"effects.rolling_friction": True, "contact.rolling_friction": 0.1},
+    {"effects.rolling_friction": True, "contact.rolling_friction": 0.1,
+     "contact.rolling_model": "epsd2"},
+    {"effects.cohesion": True, "contact.cohesion_energy_density": 1000.0},
+    {"contact.model": "hooke", "numerics.timestep_fraction": 0.1},
+], ids=["rolling-cdt", "rolling-epsd2", "cohesion-sjkr", "hooke"])
+def test_optional_contact_models_run(run_preset, extra):
+    """Each optional model the decks can declare runs in Debian's LIGGGHTS (short runs)."""
+    s = run_preset("ci-shear", {**SHORT, **extra})
+    assert s["P"] > 0 and 0.2 < s["mu"] < 0.8
+
+
+def test_contact_dump_when_asked(run_preset):
+    from workbench.measure.dumps import iter_frames
+
+    s = run_preset("ci-shear", {**SHORT, "outputs.observables": ["stress", "contacts"]})
+    frames = iter_frames(f"{s['job_dir']}/dump.contacts", fixed_count=False, sort_by=None)
+    first = next(frames)
+    assert len(first.columns) == 36 and len(first) > 500  # index + 35 pair/gran/local values
+    ids = first.data[:, 13:15]
+    assert ids.min() >= 1 and ids.max() <= 1000
