@@ -165,11 +165,14 @@ def render(scene: dict[str, Any]) -> Rendered:
         cols = DUMP_COLUMNS + (STRESS_COLUMNS if want_stress else [])
         if want_stress:
             d.add("compute sp all stress/atom pair")
+        # full precision: the default %g keeps 6 digits, too few for sums over contacts
+        line_format = '"%d %d' + " %.17g" * (len(cols) - 2) + '"'
         d.add(f"dump parts all custom {dump_every} dump.particles " + " ".join(cols),
-              "dump_modify parts sort id")
+              f"dump_modify parts sort id format {line_format}")
     if want_contacts:
         d.add(f"dump contacts all local {dump_every} dump.contacts index "
-              + " ".join(f"c_pgl[{i}]" for i in range(1, 36)))
+              + " ".join(f"c_pgl[{i}]" for i in range(1, 36)),
+              'dump_modify contacts format "%d' + " %.17g" * 35 + '"')
     d.add('print "WB stage steady"', f"run {steady}", 'print "WB done"')
 
     plan = {

@@ -153,3 +153,40 @@ def test_contact_dump_when_asked(run_preset):
     assert len(first.columns) == 36 and len(first) > 500  # index + 35 pair/gran/local values
     ids = first.data[:, 13:15]
     assert ids.min() >= 1 and ids.max() <= 1000
+
+
+def test_cg_contact_stress_equals_liggghts_per_atom_stress(run_preset):
+    """Coarse-grained box average of the contact stress, sum_c f (x) l / V from the contact
+    dump (minimum image across x and z), equals LIGGGHTS's own -sum_i stress/atom(pair) / V
+    for the same frame (independent reference: the binary's virial), to 1e-6.
+
+    Conservative contacts (e = 1, no friction): ``compute pair/gran/local`` re-evaluates the
+    forces when the dump is written, with end-of-step velocities and tangential history, so
+    with damping or friction its forces differ (by ~2 % in p_xy here) from those that entered
+    the virial. LIGGGHTS's six virial components are ``l_a f_b`` (xy = l_x f_y): the CG
+    tensor ``f_a l_b`` is compared transposed."""
+    import numpy as np
+
+    from workbench.cg import CoarseGrainer, Coordinates
+    from workbench.measure.dumps import iter_frames
+
+    s = run_preset("ci-shear", {**SHORT, "outputs.observables": ["stress", "contacts"],
+                                "contact.restitution": 1.0, "contact.friction": 0.0})
+    plan = __import__("json").load(open(f"{s['job_dir']}/plan.json"))
+    lengths = tuple(plan["box"])
+    cg = CoarseGrainer(Coordinates(lengths, (True, False, True)))
+    contacts = iter_frames(f"{s['job_dir']}/dump.contacts", fixed_count=False, sort_by=None)
+    particles = iter_frames(f"{s['job_dir']}/dump.particles")
+    checked = 0
+    for cf, pf in zip(contacts, particles, strict=False):
+        assert cf.step == pf.step
+        d = cf.data
+        p_cg = cg.contact_fields(d[:, 1:4], d[:, 4:7], d[:, 16:19])["contact_stress"][0]
+        sp = np.stack([pf[f"c_sp[{k}]"] for k in range(1, 7)], axis=1).sum(axis=0)
+        xx, yy, zz, xy, xz, yz = sp
+        p_lig = -np.array([[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]]) / np.prod(lengths)
+        assert np.max(np.abs(p_cg.T - p_lig)) / np.max(np.abs(p_lig)) < 1e-6
+        checked += 1
+        if checked == 5:
+            break
+    assert checked == 5

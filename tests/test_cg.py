@@ -1,0 +1,94 @@
+"""Coarse-graining against configurations with known answers."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from workbench.cg import CoarseGrainer, Coordinates, Kernel, invariants
+
+
+def lattice_with_forces(n=4, a=1.0, force=2.0):
+    """Simple-cubic lattice (spacing a, periodic) with a repulsive force ``force`` on every
+    nearest-neighbour bond: the exact contact stress is p_xx = p_yy = p_zz = force / a."""
+    g = (np.arange(n) + 0.5) * a
+    pos = np.stack(np.meshgrid(g, g, g, indexing="ij"), -1).reshape(-1, 3)
+    index = {tuple(np.round(p / a - 0.5).astype(int)): i for i, p in enumerate(pos)}
+    xi, xj, f = [], [], []
+    for (ix, iy, iz), i in index.items():
+        for d in np.eye(3, dtype=int):
+            j = index[tuple((np.array([ix, iy, iz]) + d) % n)]
+            xi.append(pos[i])
+            xj.append(pos[j])
+            f.append(-force * d)  # the force on i from j points from j to i: along -d
+    return pos, np.array(xi), np.array(xj), np.array(f), (n * a,) * 3
+
+
+def test_kernels_are_normalised_and_consistent():
+    for kind in ("gaussian", "lucy", "heaviside"):
+        k = Kernel(kind, 0.7)
+        s = np.linspace(-5, 5, 200001)
+        assert np.trapezoid(k.weight(s), s) == pytest.approx(1.0, abs=1e-6)
+        assert float(k.cdf(-10)) == 0.0 and float(k.cdf(10)) == pytest.approx(1.0)
+        # cdf is the integral of the weight
+        x = np.linspace(-k.cutoff - 1.0, 0.3, 40001)
+        assert np.trapezoid(k.weight(x), x) == pytest.approx(float(k.cdf(0.3)), abs=1e-5)
+    with pytest.raises(ValueError):
+        Kernel("box", 1.0)
+
+
+def test_box_average_of_a_force_lattice_is_exact():
+    pos, xi, xj, f, L = lattice_with_forces()
+    cg = CoarseGrainer(Coordinates(L, (True, True, True)))
+    p = cg.contact_fields(xi, xj, f)["contact_stress"][0]
+    assert np.allclose(p, np.eye(3) * 2.0, rtol=1e-12, atol=1e-12)
+    inv = invariants(p)
+    assert inv["P"] == pytest.approx(2.0) and inv["sigma_s"] == pytest.approx(0.0, abs=1e-12)
+
+
+@pytest.mark.parametrize("kind, width", [("heaviside", 0.5), ("gaussian", 0.3),
+                                         ("lucy", 0.8)])
+def test_profile_integrates_to_the_box_average_and_is_shift_invariant(kind, width):
+    rng = np.random.default_rng(5)
+    pos, xi, xj, f, L = lattice_with_forces()
+    xi = xi + rng.normal(scale=0.05, size=xi.shape)
+    xj = xj + rng.normal(scale=0.05, size=xj.shape)
+    f = f + rng.normal(scale=0.3, size=f.shape)
+    box = CoarseGrainer(Coordinates(L, (True, True, True))).contact_fields(xi, xj, f)
+    n = {"heaviside": 400, "lucy": 800, "gaussian": 8000}[kind]  # the cut Gaussian has jumps
+    grid = (np.arange(n) + 0.5) * L[1] / n
+    prof = CoarseGrainer(Coordinates(L, (True, True, True), axis=1, grid=grid),
+                         Kernel(kind, width))
+    p = prof.contact_fields(xi, xj, f)["contact_stress"]
+    integral = p.sum(axis=0) * (L[1] / n) / L[1]
+    assert np.allclose(integral, box["contact_stress"][0], rtol=1e-6, atol=1e-9)
+    shifted = prof.contact_fields(xi + [0, L[1], 0], xj + [0, L[1], 0], f)["contact_stress"]
+    assert np.allclose(shifted, p, rtol=1e-12, atol=1e-12)
+
+
+def test_ideal_gas_kinetic_pressure_and_temperature():
+    """An ideal gas with a Maxwellian of variance T per component: P = n m T, T_k = T."""
+    rng = np.random.default_rng(2)
+    n, L, m, T = 20000, 1.0, 2e-3, 0.09
+    pos = rng.random((n, 3)) * L
+    vel = rng.normal(scale=np.sqrt(T), size=(n, 3)) + [0.3, 0.0, 0.0]
+    cg = CoarseGrainer(Coordinates((L, L, L), (True, True, True)))
+    fields = cg.particle_fields(pos, vel, np.full(n, m), np.full(n, 0.001))
+    P = invariants(fields["kinetic_stress"][0])["P"]
+    assert P == pytest.approx(n / L**3 * m * T, rel=0.02)
+    assert fields["T_k"][0] == pytest.approx(T, rel=0.02)
+    assert fields["velocity"][0][0] == pytest.approx(0.3, abs=0.01)
+
+
+def test_profile_density_of_a_layer():
+    """Particles in the plane y = 0.5 of a periodic unit box: the Gaussian density profile is
+    the kernel times the areal mass density."""
+    g = np.linspace(0, 1, 10, endpoint=False)
+    x, z = np.meshgrid(g, g)
+    pos = np.stack([x.ravel(), np.full(100, 0.5), z.ravel()], axis=1)
+    grid = np.linspace(0, 1, 101)
+    k = Kernel("gaussian", 0.05)
+    cg = CoarseGrainer(Coordinates((1, 1, 1), (True, True, True), axis=1, grid=grid), k)
+    rho = cg.particle_fields(pos, np.zeros((100, 3)), np.ones(100), np.full(100, 0.01))[
+        "density"]
+    assert np.allclose(rho, 100 * k.weight(grid - 0.5), rtol=1e-12)

@@ -1,0 +1,126 @@
+"""Coarse-graining of particle and contact data into continuum fields (MercuryCG design:
+coordinates x kernel x fields, particle terms and contact terms kept apart).
+
+Conventions: SI; stresses are **pressure tensors, positive in compression**:
+``p_ab = sum_i m_i dv_a dv_b phi_i + sum_c f_a l_b psi_c`` with ``l = x_i - x_j`` the branch
+vector (minimum image across periodic axes) and ``f`` the force on ``i`` from ``j``, ``phi_i``
+the kernel at the particle and ``psi_c`` the kernel averaged along the branch (so that
+momentum balance holds for profiles). ``P = tr p / 3``, ``tau = -p_xy``,
+``sigma_s = |p*|``.
+
+Coordinates: ``axis=None`` is a box average (weight 1/V on every selected particle and
+contact); ``axis=k`` resolves one direction on the points ``grid`` (periodic or not), the
+others averaged over the cross-section ``area``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .kernels import Kernel
+
+
+@dataclass(frozen=True)
+class Coordinates:
+    """Which direction is resolved: ``axis`` (0, 1, 2) on ``grid``, or None (box average)."""
+
+    lengths: tuple[float, float, float]
+    periodic: tuple[bool, bool, bool]
+    axis: int | None = None
+    grid: np.ndarray | None = None
+    origin: tuple[float, float, float] = (0.0, 0.0, 0.0)
+
+    @property
+    def volume(self) -> float:
+        return float(np.prod(self.lengths))
+
+    @property
+    def area(self) -> float:
+        if self.axis is None:
+            return self.volume
+        return float(np.prod([L for k, L in enumerate(self.lengths) if k != self.axis]))
+
+    def offsets(self, coord: np.ndarray) -> np.ndarray:
+        """``grid_k - coord_i`` (n_points, n), wrapped along a periodic axis."""
+        s = self.grid[:, None] - coord[None, :]
+        if self.periodic[self.axis]:
+            L = self.lengths[self.axis]
+            s -= L * np.round(s / L)
+        return s
+
+
+def minimum_image(d: np.ndarray, lengths, periodic) -> np.ndarray:
+    d = np.array(d, dtype=float, copy=True)
+    for k in range(3):
+        if periodic[k]:
+            d[:, k] -= lengths[k] * np.round(d[:, k] / lengths[k])
+    return d
+
+
+class CoarseGrainer:
+    """Fields on given coordinates with a kernel (ignored for box averages)."""
+
+    def __init__(self, coords: Coordinates, kernel: Kernel | None = None):
+        if coords.axis is not None and (kernel is None or coords.grid is None):
+            raise ValueError("a profile needs a kernel and a grid")
+        self.c = coords
+        self.k = kernel
+
+    def _weights(self, pos: np.ndarray) -> np.ndarray:
+        """(n_points, n) kernel weights per unit volume (or (1, n) = 1/V for a box)."""
+        if self.c.axis is None:
+            return np.full((1, len(pos)), 1.0 / self.c.volume)
+        return self.k.weight(self.c.offsets(pos[:, self.c.axis])) / self.c.area
+
+    def particle_fields(self, pos, vel, mass, radius, mean_velocity=None) -> dict[str, np.ndarray]:
+        """Density, volume fraction, momentum, velocity, kinetic stress, T_k.
+
+        ``mean_velocity``: a callable ``pos -> (n, 3)`` giving the mean flow at each particle;
+        by default the coarse-grained velocity itself (interpolated on the grid, or the box
+        mean).
+        """
+        w = self._weights(pos)
+        rho = w @ mass
+        vol = w @ (4.0 / 3.0 * np.pi * radius**3)
+        mom = w @ (mass[:, None] * vel)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            velocity = mom / rho[:, None]
+        if mean_velocity is None:
+            if self.c.axis is None:
+                u = np.broadcast_to(velocity[0], vel.shape)
+            else:
+                u = np.stack([np.interp(pos[:, self.c.axis], self.c.grid, velocity[:, a])
+                              for a in range(3)], axis=1)
+        else:
+            u = mean_velocity(pos)
+        dv = vel - u
+        kin = np.einsum("pi,i,ia,ib->pab", w, mass, dv, dv)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            tk = np.trace(kin, axis1=1, axis2=2) / (3.0 * rho)
+        return {"density": rho, "volume_fraction": vol, "momentum": mom, "velocity": velocity,
+                "kinetic_stress": kin, "T_k": tk, "count": w @ np.ones(len(pos))}
+
+    def contact_fields(self, xi: np.ndarray, xj: np.ndarray, force: np.ndarray
+                       ) -> dict[str, np.ndarray]:
+        """Contact stress ``sum_c f (x) l psi_c`` and the contact count density."""
+        branch = minimum_image(xi - xj, self.c.lengths, self.c.periodic)
+        if self.c.axis is None:
+            psi = np.full((1, len(xi)), 1.0 / self.c.volume)
+        else:
+            a = self.c.axis
+            half = 0.5 * branch[None, :, a]
+            # wrap the offset of the branch midpoint (x_j = x_i - l), so that the segment is
+            # the periodic image nearest to the grid point
+            s_mid = self.c.offsets(xi[:, a] - half[0])
+            psi = self.k.segment(s_mid - half, s_mid + half) / self.c.area
+        stress = np.einsum("pc,ca,cb->pab", psi, force, branch)
+        return {"contact_stress": stress, "contact_density": psi @ np.ones(len(xi))}
+
+
+def invariants(p: np.ndarray) -> dict[str, np.ndarray]:
+    """``P, tau = -p_xy, sigma_s = |p*|`` of pressure tensors (..., 3, 3)."""
+    P = np.trace(p, axis1=-2, axis2=-1) / 3.0
+    dev = p - P[..., None, None] * np.eye(3)
+    return {"P": P, "tau": -p[..., 0, 1], "sigma_s": np.sqrt(np.sum(dev * dev, axis=(-2, -1)))}
