@@ -1,0 +1,51 @@
+"""The AnalysisBase-style coarse-graining on a real LIGGGHTS shear run."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from workbench.cg import CoarseGrainer, Coordinates, Kernel
+from workbench.cg.analysis import CoarseGrainedStress
+from workbench.cg.readers import ParticleFrames
+from workbench.measure.dumps import read_ids
+
+pytestmark = pytest.mark.liggghts
+
+SHORT = {"protocol.strain": 4.0, "protocol.steady_strain": 1.0, "protocol.grow_steps": 2000,
+         "protocol.relax_steps": 1000, "outputs.observables": ["stress", "contacts"]}
+
+
+@pytest.fixture(scope="module")
+def run(run_preset):
+    s = run_preset("ci-shear", SHORT)
+    plan = json.load(open(f"{s['job_dir']}/plan.json"))
+    return s, plan
+
+
+def test_box_average_matches_the_summary_and_profile_is_uniform(run):
+    s, plan = run
+    jd = s["job_dir"]
+    lengths = tuple(plan["box"])
+    walls = np.union1d(read_ids(f"{jd}/wall_top.ids"), read_ids(f"{jd}/wall_bottom.ids"))
+    particles = ParticleFrames(f"{jd}/dump.particles", dt=plan["dt"] * plan["dump_every"])
+    y1, y2 = plan["slab"]
+    # profile across the gap, Lucy kernel of one diameter, walls excluded from particle terms
+    grid = np.linspace(0.0, lengths[1], 61)
+    prof = CoarseGrainedStress(particles, CoarseGrainer(
+        Coordinates(lengths, (True, False, True), axis=1, grid=grid),
+        Kernel("lucy", plan["d_mean"])), contacts_path=f"{jd}/dump.contacts",
+        exclude_ids=walls).run()
+    r = prof.results
+    assert r.n_frames >= 20 and 0 <= r.steady_start_frame < 40
+    inner = (grid > y1) & (grid < y2)
+    # momentum balance: tau(y) uniform across the central slab within 3 standard errors of
+    # the slab-mean and 10 %
+    tau = r.tau[inner]
+    assert np.max(np.abs(tau / tau.mean() - 1)) < 0.1
+    # the slab-averaged CG pressure agrees with the summary's slab P within 5 % (different
+    # spatial weighting: kernel vs grain centre; damping forces re-evaluated by the dump)
+    assert r.P[inner].mean() == pytest.approx(s["P"], rel=0.05)
+    assert np.all(r.coordination[inner] > 2)

@@ -1,0 +1,138 @@
+"""Analysis objects in the MDAnalysis ``AnalysisBase`` style: ``_prepare`` /
+``_single_frame`` / ``_conclude``, ``run(start, stop, step)`` with a progress bar, results on
+``.results``. Usable on any LIGGGHTS particle dump (and, for contact stresses, a matching
+``compute pair/gran/local`` dump written on the same steps).
+
+>>> # see tests/test_cg_analysis.py for a full example on a real run
+"""
+
+from __future__ import annotations
+
+from types import SimpleNamespace
+
+import numpy as np
+from tqdm import tqdm
+
+from workbench.measure.stats import block_average
+from workbench.measure.steady import mser_start
+
+from .coarse import CoarseGrainer, invariants
+from .readers import ParticleFrames, contact_frames
+
+#: pair/gran/local columns (c_pgl[1..35]) as written by the shear template
+PGL = ["x1", "y1", "z1", "x2", "y2", "z2", "vx1", "vy1", "vz1", "vx2", "vy2", "vz2", "id1",
+       "id2", "periodic", "fx", "fy", "fz", "fnx", "fny", "fnz", "ftx", "fty", "ftz", "tx",
+       "ty", "tz", "h1", "h2", "h3", "area", "delta", "cx", "cy", "cz"]
+
+
+class AnalysisBase:
+    """Minimal MDAnalysis-like driver."""
+
+    def __init__(self, n_frames: int, progress: bool = False):
+        self.n_frames = n_frames
+        self.progress = progress
+        self.results = SimpleNamespace()
+
+    def _prepare(self) -> None: ...
+
+    def _single_frame(self, index: int, frame) -> None:
+        raise NotImplementedError
+
+    def _conclude(self) -> None: ...
+
+    def _frames(self, start, stop, step):
+        raise NotImplementedError
+
+    def run(self, start=None, stop=None, step=None):
+        self._prepare()
+        frames = self._frames(start, stop, step)
+        total = len(range(*slice(start, stop, step).indices(self.n_frames)))
+        for index, frame in enumerate(tqdm(frames, total=total, disable=not self.progress,
+                                           desc=type(self).__name__)):
+            self._single_frame(index, frame)
+        self._conclude()
+        return self
+
+
+class CoarseGrainedStress(AnalysisBase):
+    """Per-frame fields (density, volume fraction, velocity, kinetic and contact stress, T_k)
+    on the grainer's coordinates; ``_conclude`` detects the steady start (MSER on P) and
+    averages with block errors.
+
+    ``exclude_ids``: particles left out of the particle terms (e.g. wall layers).
+    ``mean_velocity``: optional callable ``pos -> (n, 3)`` for the kinetic fluctuation.
+    """
+
+    def __init__(self, particles: ParticleFrames, cg: CoarseGrainer, contacts_path=None,
+                 exclude_ids=None, mean_velocity=None, progress: bool = False):
+        super().__init__(len(particles), progress)
+        self.particles = particles
+        self.cg = cg
+        self.contacts_path = contacts_path
+        self.exclude = None if exclude_ids is None else np.asarray(exclude_ids)
+        self.mean_velocity = mean_velocity
+
+    def _prepare(self):
+        self._rows: list[dict] = []
+
+    def _frames(self, start, stop, step):
+        pf = self.particles.frames(start, stop, step)
+        if self.contacts_path is None:
+            return ((p, None) for p in pf)
+        cf = contact_frames(self.contacts_path, PGL)
+        return _align(pf, cf)
+
+    def _single_frame(self, index, frame):
+        pf, cf = frame
+        keep = np.ones(len(pf.ids), bool) if self.exclude is None else ~np.isin(pf.ids,
+                                                                               self.exclude)
+        fields = self.cg.particle_fields(pf.pos[keep], pf.vel[keep], pf.extra["mass"][keep],
+                                         pf.extra["radius"][keep], self.mean_velocity)
+        stress = fields["kinetic_stress"].copy()
+        if cf is not None:
+            d = cf.data
+            con = self.cg.contact_fields(d[["x1", "y1", "z1"]].to_numpy(),
+                                         d[["x2", "y2", "z2"]].to_numpy(),
+                                         d[["fx", "fy", "fz"]].to_numpy())
+            fields["contact_stress"] = con["contact_stress"]
+            with np.errstate(invalid="ignore", divide="ignore"):
+                fields["coordination"] = 2 * con["contact_density"] / fields["count"]
+            stress = stress + con["contact_stress"]
+        fields["stress"] = stress
+        fields.update(invariants(stress))
+        fields["step"] = pf.step
+        self._rows.append(fields)
+
+    def _conclude(self):
+        P = np.array([np.mean(r["P"]) for r in self._rows])
+        start = mser_start(P)
+        keep = self._rows[start:]
+        out = {"steady_start_frame": start, "n_frames": len(keep),
+               "steps": np.array([r["step"] for r in self._rows])}
+        for key in ("density", "volume_fraction", "T_k", "P", "tau", "sigma_s",
+                    "coordination"):
+            if key not in keep[0]:
+                continue
+            series = np.array([r[key] for r in keep])  # (frames, points)
+            ests = [block_average(series[:, j]) for j in range(series.shape[1])]
+            out[key] = np.array([e.mean for e in ests])
+            out[f"{key}_err"] = np.array([e.err for e in ests])
+            out[f"{key}_n_blocks"] = np.array([e.n_blocks for e in ests])
+        out["stress"] = np.mean([r["stress"] for r in keep], axis=0)
+        self.results.__dict__.update(out)
+
+
+def _align(particle_frames, contact_iter):
+    """Pair particle and contact frames on equal steps (contacts may start later)."""
+    contacts = {}
+    for p in particle_frames:
+        while p.step not in contacts:
+            try:
+                c = next(contact_iter)
+            except StopIteration:
+                raise ValueError(f"no contact frame for step {p.step}") from None
+            contacts[c.step] = c
+            if c.step > p.step:
+                break
+        if p.step in contacts:
+            yield p, contacts.pop(p.step)

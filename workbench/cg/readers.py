@@ -1,0 +1,111 @@
+"""Streaming readers for the coarse-graining: particle dumps through MDAnalysis, contact
+dumps through pandas' C parser. Both read one frame at a time (memory bounded by a frame).
+
+MDAnalysis (``format="LAMMPSDUMP"``) does no unit conversion for dumps and needs ``dt``
+(s per step) for times; it stores positions as float32, so the contact reader, which feeds
+sums over branch vectors, is our own and keeps float64.
+"""
+
+from __future__ import annotations
+
+import io
+import warnings
+from collections.abc import Iterator
+from dataclasses import dataclass
+from itertools import islice
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from workbench.measure.dumps import DumpFormatError
+
+
+@dataclass
+class ParticleFrame:
+    step: int
+    time: float
+    ids: np.ndarray
+    pos: np.ndarray
+    vel: np.ndarray
+    extra: dict[str, np.ndarray]
+
+
+class ParticleFrames:
+    """Frames of a ``dump custom`` file via MDAnalysis; ``extra`` columns (e.g. radius,
+    mass) land in ``frame.extra``. A missing column is an error naming the file."""
+
+    def __init__(self, path: str | Path, dt: float, extra=("radius", "mass")):
+        import MDAnalysis as mda
+
+        self.path = Path(path)
+        with open(self.path) as fh:
+            head = [next(fh) for _ in range(9)]
+        columns = head[8].split()[2:]
+        missing = [c for c in ("id", "vx", "vy", "vz", *extra) if c not in columns]
+        if missing:
+            raise DumpFormatError(f"{self.path}: frame 0: missing column(s) {missing} "
+                                  f"(has {', '.join(columns)})")
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            try:
+                self.universe = mda.Universe(str(self.path), format="LAMMPSDUMP",
+                                             topology_format="LAMMPSDUMP",
+                                             additional_columns=list(extra), dt=dt)
+            except (ValueError, IndexError, EOFError) as exc:
+                raise DumpFormatError(f"{self.path}: {exc}") from exc
+        self.extra = tuple(extra)
+        self.dt = dt
+
+    def __len__(self) -> int:
+        return len(self.universe.trajectory)
+
+    def frames(self, start=None, stop=None, step=None) -> Iterator[ParticleFrame]:
+        ids = self.universe.atoms.ids
+        for ts in self.universe.trajectory[start:stop:step]:
+            yield ParticleFrame(int(ts.data["step"]), float(ts.time), ids,
+                                ts.positions.astype(float), ts.velocities.astype(float),
+                                {k: np.asarray(ts.data[k], dtype=float) for k in self.extra})
+
+
+@dataclass
+class ContactFrame:
+    step: int
+    data: pd.DataFrame
+
+
+def contact_frames(path: str | Path, columns: list[str]) -> Iterator[ContactFrame]:
+    """Frames of a ``dump local`` file of ``compute pair/gran/local``; ``columns`` names the
+    values after the index column. The numeric block of each frame goes through pandas' C
+    parser (no per-line Python)."""
+    path = Path(path)
+    with path.open() as fh:
+        index = 0
+        while True:
+            line = fh.readline()
+            if not line:
+                return
+            if not line.startswith("ITEM: TIMESTEP"):
+                raise DumpFormatError(f"{path}: frame {index}: expected 'ITEM: TIMESTEP'")
+            try:
+                step = int(fh.readline())
+                fh.readline()
+                n = int(fh.readline())
+                for _ in range(3 + 1):
+                    fh.readline()
+                header = fh.readline()
+            except ValueError as exc:
+                raise DumpFormatError(f"{path}: frame {index}: truncated header") from exc
+            cols = header.split()[2:]
+            if len(cols) != len(columns) + 1:
+                raise DumpFormatError(f"{path}: frame {index} (step {step}): {len(cols)} "
+                                      f"columns, expected {len(columns) + 1}")
+            block = "".join(islice(fh, n))
+            if block.count("\n") < n:
+                raise DumpFormatError(f"{path}: frame {index} (step {step}): truncated")
+            df = pd.read_csv(io.StringIO(block), sep=" ", header=None, engine="c",
+                             names=["index", *columns], usecols=range(len(columns) + 1),
+                             dtype=np.float64) if n else pd.DataFrame(columns=["index",
+                                                                             *columns])
+            yield ContactFrame(step, df)
+            index += 1
