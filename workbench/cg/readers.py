@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from workbench.measure.dumps import DumpFormatError
+from workbench.measure.dumps import DumpFormatError, read_header
 
 
 @dataclass
@@ -82,21 +82,10 @@ def contact_frames(path: str | Path, columns: list[str]) -> Iterator[ContactFram
     with path.open() as fh:
         index = 0
         while True:
-            line = fh.readline()
-            if not line:
+            header = read_header(fh, path, index)
+            if header is None:
                 return
-            if not line.startswith("ITEM: TIMESTEP"):
-                raise DumpFormatError(f"{path}: frame {index}: expected 'ITEM: TIMESTEP'")
-            try:
-                step = int(fh.readline())
-                fh.readline()
-                n = int(fh.readline())
-                for _ in range(3 + 1):
-                    fh.readline()
-                header = fh.readline()
-            except ValueError as exc:
-                raise DumpFormatError(f"{path}: frame {index}: truncated header") from exc
-            cols = header.split()[2:]
+            step, n, _, cols = header
             if len(cols) != len(columns) + 1:
                 raise DumpFormatError(f"{path}: frame {index} (step {step}): {len(cols)} "
                                       f"columns, expected {len(columns) + 1}")

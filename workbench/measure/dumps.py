@@ -40,6 +40,35 @@ class Frame:
         return Frame(self.step, self.box, self.columns, self.data[mask])
 
 
+def read_header(fh, path: Path, index: int) -> tuple[int, int, np.ndarray, list[str]] | None:
+    """The next frame header of a dump (custom or local): ``(step, rows, box, columns)``, or
+    None at the end of the file."""
+    while True:
+        line = fh.readline()
+        if not line:
+            return None
+        if line.startswith("ITEM: TIMESTEP"):
+            break
+        if line.strip():
+            raise DumpFormatError(f"{path}: frame {index}: expected 'ITEM: TIMESTEP', "
+                                  f"got {line.strip()[:60]!r}")
+    try:
+        step = int(fh.readline())
+        head = fh.readline()
+        if not head.startswith("ITEM: NUMBER OF"):
+            raise DumpFormatError(f"{path}: frame {index}: bad header {head!r}")
+        n = int(fh.readline())
+        if not fh.readline().startswith("ITEM: BOX"):
+            raise DumpFormatError(f"{path}: frame {index}: bad box header")
+        box = np.array([[float(v) for v in fh.readline().split()[:2]] for _ in range(3)])
+        cols_line = fh.readline()
+    except ValueError as exc:
+        raise DumpFormatError(f"{path}: frame {index}: truncated header ({exc})") from exc
+    if not cols_line.startswith("ITEM: "):
+        raise DumpFormatError(f"{path}: frame {index} (step {step}): truncated header")
+    return step, n, box, cols_line.split()[2:]
+
+
 def iter_frames(path: str | Path, required: list[str] | None = None,
                 fixed_count: bool = True, sort_by: str | None = "id") -> Iterator[Frame]:
     """Yield the frames of a dump file in order.
@@ -52,32 +81,10 @@ def iter_frames(path: str | Path, required: list[str] | None = None,
     with path.open() as fh:
         index = 0
         while True:
-            line = fh.readline()
-            if not line:
+            header = read_header(fh, path, index)
+            if header is None:
                 return
-            if not line.startswith("ITEM: TIMESTEP"):
-                if line.strip():
-                    raise DumpFormatError(f"{path}: frame {index}: expected 'ITEM: TIMESTEP', "
-                                          f"got {line.strip()[:60]!r}")
-                continue
-            try:
-                step = int(fh.readline())
-                head = fh.readline()
-                if not head.startswith("ITEM: NUMBER OF"):
-                    raise DumpFormatError(f"{path}: frame {index}: bad header {head!r}")
-                n = int(fh.readline())
-                box_head = fh.readline()
-                if not box_head.startswith("ITEM: BOX"):
-                    raise DumpFormatError(f"{path}: frame {index}: bad box header")
-                box = np.array([[float(v) for v in fh.readline().split()[:2]]
-                                for _ in range(3)])
-                cols_line = fh.readline()
-            except ValueError as exc:
-                raise DumpFormatError(f"{path}: frame {index}: truncated header ({exc})") \
-                    from exc
-            if not cols_line.startswith("ITEM: "):
-                raise DumpFormatError(f"{path}: frame {index} (step {step}): truncated header")
-            columns = cols_line.split()[2:]
+            step, n, box, columns = header
             for col in required or ():
                 if col not in columns:
                     raise DumpFormatError(f"{path}: frame {index} (step {step}): missing column "
