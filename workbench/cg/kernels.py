@@ -39,16 +39,18 @@ class Kernel:
 
     def weight(self, s) -> np.ndarray:
         s = np.asarray(s, dtype=float)
-        a = np.abs(s)
-        inside = a < self.cutoff
+        out = np.zeros_like(s)
+        inside = np.abs(s) < self.cutoff  # evaluate only inside the support
+        x = s[inside]
         if self.kind == "gaussian":
-            val = np.exp(-0.5 * (s / self.w) ** 2) / (math.sqrt(2 * math.pi) * self.w * _ERF3)
+            out[inside] = np.exp(-0.5 * (x / self.w) ** 2) / (math.sqrt(2 * math.pi) * self.w
+                                                              * _ERF3)
         elif self.kind == "lucy":
-            r = a / self.w
-            val = 5.0 / (4.0 * self.w) * (1 + 3 * r) * (1 - r) ** 3
+            r = np.abs(x) / self.w
+            out[inside] = 5.0 / (4.0 * self.w) * (1 + 3 * r) * (1 - r) ** 3
         else:
-            val = np.full_like(s, 1.0 / self.w)
-        return np.where(inside, val, 0.0)
+            out[inside] = 1.0 / self.w
+        return out
 
     def cdf(self, s) -> np.ndarray:
         s = np.clip(np.asarray(s, dtype=float), -self.cutoff, self.cutoff)
@@ -67,6 +69,7 @@ class Kernel:
         s_j = np.asarray(s_j, dtype=float)
         d = s_j - s_i
         small = np.abs(d) < 1e-12 * self.w
-        safe = np.where(small, 1.0, d)
-        return np.where(small, self.weight(0.5 * (s_i + s_j)),
-                        (self.cdf(s_j) - self.cdf(s_i)) / safe)
+        out = (self.cdf(s_j) - self.cdf(s_i)) / np.where(small, 1.0, d)
+        if small.any():  # a branch (nearly) perpendicular to the resolved axis
+            out[small] = self.weight(0.5 * (s_i + s_j)[small])
+        return out
