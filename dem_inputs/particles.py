@@ -23,16 +23,6 @@ class Configuration:
     n_types: int
 
 
-def _lattice_counts(n: int, lengths: np.ndarray) -> np.ndarray:
-    """Smallest lattice (nx, ny, nz) with cells as cubic as possible holding n sites."""
-    a = (np.prod(lengths) / n) ** (1 / 3)
-    counts = np.maximum(np.floor(lengths / a), 1).astype(int)
-    while np.prod(counts) < n:
-        spacing = lengths / counts
-        counts[np.argmax(spacing)] += 1
-    return counts
-
-
 def balanced_types(n: int, n_classes: int, seed: int) -> np.ndarray:
     """1-based size class of each grain: equal numbers per class (up to one), shuffled.
 
@@ -106,31 +96,6 @@ def _finish(types, classes, shrink, placed, placed_r, lengths) -> Configuration:
         pos[grains] = placed[spots]
     box = tuple((0.0, float(L)) for L in lengths)
     return Configuration(pos, types, classes[types - 1] * shrink, box, len(classes))
-
-
-def lattice_in_box(types: np.ndarray, classes: np.ndarray, lengths, shrink: float, seed: int,
-                   origin=(0.0, 0.0, 0.0)) -> Configuration:
-    """Grains of the given size ``types`` on a jittered lattice filling a box of ``lengths``.
-
-    Diameters are ``classes[k] * shrink``; raises ``ValueError`` if they do not fit.
-    """
-    n = len(types)
-    rng = np.random.default_rng(seed)
-    lengths = np.asarray(lengths, dtype=float)
-    counts = _lattice_counts(n, lengths)
-    spacing = lengths / counts
-    dmax = classes.max() * shrink
-    free = spacing.min() - dmax
-    if free <= 0:
-        raise ValueError(f"grains of diameter {dmax:.4g} m do not fit a lattice of spacing "
-                         f"{spacing.min():.4g} m")
-    axes = [(np.arange(c) + 0.5) * s for c, s in zip(counts, spacing, strict=True)]
-    sites = np.stack(np.meshgrid(*axes, indexing="ij"), -1).reshape(-1, 3)
-    sites = sites[rng.permutation(len(sites))[:n]]
-    sites += rng.uniform(-0.5, 0.5, sites.shape) * 0.98 * free
-    sites += np.asarray(origin)
-    box = tuple((o, o + L) for o, L in zip(origin, lengths, strict=True))
-    return Configuration(sites, types, classes[types - 1] * shrink, box, len(classes))
 
 
 def column_lattice(types: np.ndarray, classes: np.ndarray, lx: float, ly: float, seed: int,

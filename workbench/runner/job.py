@@ -93,8 +93,7 @@ def run_job(job: Job, profile: Profile | None = None, progress: bool = True,
     for name, text in job.rendered.files.items():
         atomic_write(job.path / name, text)
     atomic_write_json(job.path / "plan.json", job.plan)
-    for stale in ("summary.json",):
-        (job.path / stale).unlink(missing_ok=True)
+    (job.path / "summary.json").unlink(missing_ok=True)  # a stale summary never looks done
     cmd = profile.command(job.rendered.deck_name)
     job.dir.set_state("created", scene=job.scene.name, kind=job.scene.kind, command=cmd,
                       np=profile.np, liggghts=liggghts_version())
