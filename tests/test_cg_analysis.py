@@ -30,7 +30,7 @@ def test_box_average_matches_the_summary_and_profile_is_uniform(run):
     jd = s["job_dir"]
     lengths = tuple(plan["box"])
     walls = np.union1d(read_ids(f"{jd}/wall_top.ids"), read_ids(f"{jd}/wall_bottom.ids"))
-    particles = ParticleFrames(f"{jd}/dump.particles", dt=plan["dt"] * plan["dump_every"])
+    particles = ParticleFrames(f"{jd}/dump.particles", dt=plan["dt"])
     y1, y2 = plan["slab"]
     # profile across the gap, Lucy kernel of one diameter, walls excluded from particle terms
     grid = np.linspace(0.0, lengths[1], 61)
@@ -49,3 +49,13 @@ def test_box_average_matches_the_summary_and_profile_is_uniform(run):
     # spatial weighting: kernel vs grain centre; damping forces re-evaluated by the dump)
     assert r.P[inner].mean() == pytest.approx(s["P"], rel=0.05)
     assert np.all(r.coordination[inner] > 2)
+
+
+def test_run_summary_carries_cg_profiles_when_contacts_are_dumped(run):
+    s, plan = run
+    import pandas as pd
+
+    prof = pd.read_csv(f"{s['job_dir']}/{s['profiles_cg']}")
+    assert {"y_m", "P", "tau", "volume_fraction", "coordination", "P_err"} <= set(prof.columns)
+    assert s["P_cg"] == pytest.approx(s["P"], rel=0.05)
+    assert s["tau_cg"] == pytest.approx(s["tau"], rel=0.05)

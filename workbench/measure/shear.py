@@ -202,4 +202,8 @@ def summarize_shear(workdir: Path, plan: dict[str, Any]) -> dict[str, Any]:
         profile.to_csv(workdir / "profiles.csv", index=False)
         per_frame.to_csv(workdir / "frames.csv", index=False)
         summary["profiles"] = "profiles.csv"
+    if files.get("contacts") and files.get("particles"):
+        from .shear_cg import cg_profiles
+
+        summary.update(cg_profiles(workdir, plan))
     return summary
