@@ -25,10 +25,11 @@ import numpy as np
 from .deck import Deck, Rendered, contact_models, fmt, material_lines, preamble, thermo_lines
 from .geometry import G, size_classes, tapping_column
 from .particles import balanced_types, column_lattice, data_file
-from .shear import timestep
+from .shear import CONTACT_COLUMNS, timestep
 
 TEMPLATE_VERSION = "tapping/1"
 TAP_DUMP_COLUMNS = ["id", "type", "x", "y", "z", "radius", "mass"]
+REST_COLUMNS = ["id", "type", "x", "y", "z", "vx", "vy", "vz", "radius", "mass"]
 SETTLE_TIME = 5.0  # s, bound on each settling stage
 
 
@@ -80,6 +81,13 @@ def render(scene: dict[str, Any]) -> Rendered:
     d.section("materials and contact law (settling friction first)")
     d.add(*material_lines(scene, len(classes), friction=prot["settle_friction"]))
     d.add(f"pair_style gran {models}", "pair_coeff * *")
+    obs = set(out["observables"])
+    want_stress, want_contacts = "stress" in obs, "contacts" in obs
+    if want_stress:  # both computes must exist before the first run
+        d.add("compute sp all stress/atom pair")
+    if want_contacts:
+        d.add("compute pgl all pair/gran/local pos vel id force force_normal force_tangential "
+              "torque history contactArea delta contactPoint")
     d.section("base, gravity, integration")
     d.add("fix base all mesh/surface file base.stl type 1",
           f"fix basewall all wall/gran {models} mesh n_meshes 1 meshes base",
@@ -100,8 +108,26 @@ def render(scene: dict[str, Any]) -> Rendered:
     relax_loop("settle", settle_checks, "WB relax_timeout settle")
     d.add(*material_lines(scene, len(classes)))
     relax_loop("settle2", settle_checks, "WB relax_timeout settle2")
+    def rest_snapshot(tag: str) -> None:
+        """Full-precision snapshots of the column at rest (a dump on the single step of a
+        'run 0', so that the per-atom virial is tallied for it)."""
+        if not (want_stress or want_contacts):
+            return
+        cols = REST_COLUMNS + (["c_sp[1]", "c_sp[2]", "c_sp[3]", "c_sp[4]", "c_sp[5]",
+                                "c_sp[6]"] if want_stress else [])
+        d.add(f"dump rest all custom 1 rest_{tag}.particles " + " ".join(cols),
+              'dump_modify rest sort id format "%d %d' + " %.17g" * (len(cols) - 2) + '"')
+        if want_contacts:
+            d.add(f"dump restc all local 1 rest_{tag}.contacts index "
+                  + " ".join(f"c_pgl[{i}]" for i in range(1, 36)),
+                  'dump_modify restc format "%d' + " %.17g" * 35 + '"')
+        d.add("run 0", "undump rest")
+        if want_contacts:
+            d.add("undump restc")
+
     d.add('print "WB tap 0 step $(step) ke $(c_cke)"',
           f"write_dump all custom tap_0.dump {dump_cols}")
+    rest_snapshot("0")
 
     d.section("taps")
     d.add(f"variable tap loop {prot['taps']}", "label tap",
@@ -109,8 +135,9 @@ def render(scene: dict[str, Any]) -> Rendered:
           f"run {npulse}", "unfix pulse")
     relax_loop("relax", max_checks, "WB relax_timeout tap ${tap}")
     d.add('print "WB tap ${tap} step $(step) ke $(c_cke)"',
-          f"write_dump all custom tap_${{tap}}.dump {dump_cols}", "next tap", "jump SELF tap",
-          'print "WB done"')
+          f"write_dump all custom tap_${{tap}}.dump {dump_cols}")
+    rest_snapshot("${tap}")
+    d.add("next tap", "jump SELF tap", 'print "WB done"')
 
     plan = {
         "kind": "tapping", "template": TEMPLATE_VERSION, "dt": dt, "t_rayleigh": t_r,
@@ -119,7 +146,10 @@ def render(scene: dict[str, Any]) -> Rendered:
         "area": lx * ly, "gamma": prot["gamma"], "frequency": prot["frequency"],
         "amplitude": col.amplitude, "taps": prot["taps"], "pulse_steps": npulse,
         "check_steps": check, "ke_threshold_J": ke_thr, "max_relax_checks": max_checks,
-        "files": {"tap_dump": "tap_{n}.dump"}, "columns": {"tap_dump": TAP_DUMP_COLUMNS},
+        "files": {"tap_dump": "tap_{n}.dump",
+                  "rest_particles": "rest_{n}.particles" if want_stress or want_contacts
+                  else None, "rest_contacts": "rest_{n}.contacts" if want_contacts else None},
+        "columns": {"tap_dump": TAP_DUMP_COLUMNS, "contacts": CONTACT_COLUMNS},
         "observables": sorted(out["observables"]), "progress_units": prot["taps"] + 1,
     }
     box = ((0.0, lx), (0.0, ly), (col.zlo, col.zhi))

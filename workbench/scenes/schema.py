@@ -18,13 +18,19 @@ from typing import Any
 
 KINDS = ("simple_shear", "tapping")
 
+#: observables measured when a scene names none
+DEFAULT_OBSERVABLES = {
+    "simple_shear": ("stress", "wall_stress", "velocity_profile", "T_k", "phi"),
+    "tapping": ("phi",),
+}
+
 #: the timestep is refused above this fraction of the Rayleigh time (see docs/ and the notes:
 #: at ~0.7 a Hertz shear runs without error but gives a pressure ~2.7x too low).
 MAX_TIMESTEP_FRACTION = 0.35
 
 OBSERVABLES = {
     "simple_shear": ("stress", "wall_stress", "velocity_profile", "T_k", "phi", "contacts"),
-    "tapping": ("phi",),
+    "tapping": ("phi", "stress", "contacts"),
 }
 
 
@@ -164,7 +170,8 @@ EFFECTS = {
 }
 
 OUTPUTS = {
-    "observables": Field(list, None, "what to measure; default: all but 'contacts'"),
+    "observables": Field(list, None, "what to measure; default: all but 'contacts' "
+                         "(simple shear), 'phi' (tapping)"),
     "frames": Field(int, 80, "particle snapshots in the averaging window (shear)", lo=5,
                     hi=1_000_000),
     "profile_bins": Field(int, 0, "bins across the gap for profiles; 0 = one per diameter",

@@ -13,6 +13,7 @@ from typing import Any
 from dem_inputs.timescales import contact_time_hooke, rayleigh_time
 
 from .schema import (
+    DEFAULT_OBSERVABLES,
     FIELDS,
     KIND_DEPENDENT,
     KINDS,
@@ -165,7 +166,7 @@ def _cross_checks(s: dict[str, Any], given: set[str], kind: str) -> list[Problem
     obs = s["outputs"]["observables"]
     allowed = OBSERVABLES[kind]
     if obs is None:
-        s["outputs"]["observables"] = [o for o in allowed if o != "contacts"]
+        s["outputs"]["observables"] = list(DEFAULT_OBSERVABLES[kind])
     else:
         bad = [o for o in obs if o not in allowed]
         if bad or not obs:
