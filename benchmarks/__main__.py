@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import sys
 
-from . import gsh_accuracy
+from . import cg_cost, gsh_accuracy
 
-BENCHMARKS = {"gsh_accuracy": gsh_accuracy.main}
+BENCHMARKS = {"gsh_accuracy": gsh_accuracy.main, "cg_cost": cg_cost.main}
 
 
 def main(argv: list[str]) -> int:
