@@ -92,3 +92,40 @@ def test_profile_density_of_a_layer():
     rho = cg.particle_fields(pos, np.zeros((100, 3)), np.ones(100), np.full(100, 0.01))[
         "density"]
     assert np.allclose(rho, 100 * k.weight(grid - 0.5), rtol=1e-12)
+
+
+def test_rotational_fluctuation_energy_of_spinning_spheres():
+    """Spheres spinning with random angular velocities about a mean spin: the rotational
+    fluctuation energy density is sum (2/5 m r^2) |w - <w>|^2 / 2 / V, exactly."""
+    rng = np.random.default_rng(3)
+    n = 500
+    pos = rng.random((n, 3))
+    omega = rng.normal(size=(n, 3)) + [0.0, 0.0, 5.0]
+    m, r = np.full(n, 1e-3), np.full(n, 0.01)
+    cg = CoarseGrainer(Coordinates((1, 1, 1), (True, True, True)))
+    out = cg.particle_fields(pos, np.zeros((n, 3)), m, r, omega=omega)
+    dw = omega - omega.mean(axis=0)
+    exact = np.sum(0.5 * 0.4 * m * r**2 * np.sum(dw**2, axis=1))
+    assert out["rotational_energy"][0] == pytest.approx(exact, rel=1e-12)
+    assert out["translational_energy"][0] == 0.0
+
+
+def test_contact_reader_refuses_truncated_and_wrong_files(tmp_path):
+    from workbench.cg.analysis import PGL
+    from workbench.cg.readers import contact_frames
+    from workbench.measure.dumps import DumpFormatError
+
+    head = ("ITEM: TIMESTEP\n10\nITEM: NUMBER OF ENTRIES\n2\nITEM: BOX BOUNDS pp pp pp\n"
+            "0 1\n0 1\n0 1\nITEM: ENTRIES index " + " ".join(f"c_pgl[{i}]" for i in
+                                                          range(1, 36)) + "\n")
+    row = "1 " + " ".join(["0.5"] * 35) + "\n"
+    good = tmp_path / "c.dump"
+    good.write_text(head + row + row)
+    frame = next(contact_frames(good, PGL))
+    assert frame.step == 10 and len(frame.data) == 2 and frame.data["fx"].iloc[0] == 0.5
+    bad = tmp_path / "t.dump"
+    bad.write_text(head + row)
+    with pytest.raises(DumpFormatError, match=r"t.dump: frame 0 \(step 10\): truncated"):
+        list(contact_frames(bad, PGL))
+    with pytest.raises(DumpFormatError, match="columns, expected"):
+        list(contact_frames(good, PGL[:-1]))

@@ -86,8 +86,11 @@ class CoarseGrainedStress(AnalysisBase):
         pf, cf = frame
         keep = np.ones(len(pf.ids), bool) if self.exclude is None else ~np.isin(pf.ids,
                                                                                self.exclude)
+        omega = None
+        if "omegax" in pf.extra:
+            omega = np.stack([pf.extra[f"omega{a}"][keep] for a in "xyz"], axis=1)
         fields = self.cg.particle_fields(pf.pos[keep], pf.vel[keep], pf.extra["mass"][keep],
-                                         pf.extra["radius"][keep], self.mean_velocity)
+                                         pf.extra["radius"][keep], self.mean_velocity, omega)
         stress = fields["kinetic_stress"].copy()
         if cf is not None:
             d = cf.data
@@ -110,7 +113,7 @@ class CoarseGrainedStress(AnalysisBase):
         out = {"steady_start_frame": start, "n_frames": len(keep),
                "steps": np.array([r["step"] for r in self._rows])}
         for key in ("density", "volume_fraction", "T_k", "P", "tau", "sigma_s",
-                    "coordination"):
+                    "coordination", "translational_energy", "rotational_energy"):
             if key not in keep[0]:
                 continue
             series = np.array([r[key] for r in keep])  # (frames, points)

@@ -74,8 +74,12 @@ class CoarseGrainer:
             return np.full((1, len(pos)), 1.0 / self.c.volume)
         return self.k.weight(self.c.offsets(pos[:, self.c.axis])) / self.c.area
 
-    def particle_fields(self, pos, vel, mass, radius, mean_velocity=None) -> dict[str, np.ndarray]:
-        """Density, volume fraction, momentum, velocity, kinetic stress, T_k.
+    def particle_fields(self, pos, vel, mass, radius, mean_velocity=None, omega=None
+                        ) -> dict[str, np.ndarray]:
+        """Density, volume fraction, momentum, velocity, kinetic stress, T_k and, with the
+        angular velocities ``omega``, the rotational fluctuation energy density
+        ``sum I |w - <w>|^2 / 2 phi_i`` (``I = 2/5 m r^2``, solid spheres; J/m^3) and the
+        translational one ``tr(kinetic stress) / 2`` (J/m^3).
 
         ``mean_velocity``: a callable ``pos -> (n, 3)`` giving the mean flow at each particle;
         by default the coarse-grained velocity itself (interpolated on the grid, or the box
@@ -99,8 +103,20 @@ class CoarseGrainer:
         kin = np.einsum("pi,i,ia,ib->pab", w, mass, dv, dv)
         with np.errstate(invalid="ignore", divide="ignore"):
             tk = np.trace(kin, axis1=1, axis2=2) / (3.0 * rho)
-        return {"density": rho, "volume_fraction": vol, "momentum": mom, "velocity": velocity,
-                "kinetic_stress": kin, "T_k": tk, "count": w @ np.ones(len(pos))}
+        out = {"density": rho, "volume_fraction": vol, "momentum": mom, "velocity": velocity,
+               "kinetic_stress": kin, "T_k": tk, "count": w @ np.ones(len(pos)),
+               "translational_energy": 0.5 * np.trace(kin, axis1=1, axis2=2)}
+        if omega is not None:
+            inertia = 0.4 * mass * radius**2
+            with np.errstate(invalid="ignore", divide="ignore"):
+                mean_w = (w @ (inertia[:, None] * omega)) / (w @ inertia)[:, None]
+            if self.c.axis is None:
+                dw = omega - mean_w[0]
+            else:
+                dw = omega - np.stack([np.interp(pos[:, self.c.axis], self.c.grid,
+                                                 mean_w[:, a]) for a in range(3)], axis=1)
+            out["rotational_energy"] = 0.5 * w @ (inertia * np.sum(dw * dw, axis=1))
+        return out
 
     def contact_fields(self, xi: np.ndarray, xj: np.ndarray, force: np.ndarray
                        ) -> dict[str, np.ndarray]:

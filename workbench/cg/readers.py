@@ -42,6 +42,8 @@ class ParticleFrames:
         with open(self.path) as fh:
             head = [next(fh) for _ in range(9)]
         columns = head[8].split()[2:]
+        if all(c in columns for c in ("omegax", "omegay", "omegaz")):
+            extra = (*extra, "omegax", "omegay", "omegaz")  # rotational fields when present
         missing = [c for c in ("id", "vx", "vy", "vz", *extra) if c not in columns]
         if missing:
             raise DumpFormatError(f"{self.path}: frame 0: missing column(s) {missing} "

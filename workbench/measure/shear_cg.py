@@ -33,9 +33,11 @@ def cg_profiles(workdir: Path, plan: dict[str, Any]) -> dict[str, Any]:
     res = CoarseGrainedStress(particles, cg, contacts_path=workdir / files["contacts"],
                               exclude_ids=walls).run().results
     table = pd.DataFrame({"y_m": grid, "y_d": grid / plan["d_mean"]})
-    for key in ("volume_fraction", "T_k", "P", "tau", "sigma_s", "coordination"):
-        table[key] = getattr(res, key)
-        table[f"{key}_err"] = getattr(res, f"{key}_err")
+    for key in ("volume_fraction", "T_k", "P", "tau", "sigma_s", "coordination",
+                "translational_energy", "rotational_energy"):
+        if hasattr(res, key):
+            table[key] = getattr(res, key)
+            table[f"{key}_err"] = getattr(res, f"{key}_err")
     table.to_csv(workdir / "profiles_cg.csv", index=False)
     y1, y2 = plan["slab"]
     inner = (grid >= y1) & (grid <= y2)
