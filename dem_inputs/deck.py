@@ -102,13 +102,16 @@ def contact_models(scene: dict[str, Any]) -> str:
 
 
 def preamble(deck: Deck, scene: dict[str, Any], boundary: str, data_file: str,
-             skin: float, dt: float) -> None:
-    """Units, atom style, the data file, neighbour list and timestep."""
+             skin: float, dt: float, restart: str | None = None) -> None:
+    """Units, atom style, the data file (or a restart file), neighbour list and timestep."""
     deck.section("system (SI units: m, kg, s, Pa)")
-    deck.add("units si", "atom_style granular", "atom_modify map array",
-             f"boundary {boundary}", "newton off", "communicate single vel yes",
-             f"read_data {data_file}", f"neighbor {fmt(skin)} bin", "neigh_modify delay 0",
-             f"timestep {fmt(dt)}")
+    deck.add("units si", "atom_style granular", "atom_modify map array")
+    if restart is None:
+        deck.add(f"boundary {boundary}", "newton off", "communicate single vel yes",
+                 f"read_data {data_file}")
+    else:  # the box, its boundaries and the grains come from the restart file
+        deck.add("newton off", "communicate single vel yes", f"read_restart {restart}")
+    deck.add(f"neighbor {fmt(skin)} bin", "neigh_modify delay 0", f"timestep {fmt(dt)}")
 
 
 def thermo_lines(every: int, extra: str = "") -> list[str]:

@@ -97,21 +97,29 @@ def render(scene: dict[str, Any]) -> Rendered:
     area = box.lx * box.lz
     models = contact_models(scene)
 
-    d = Deck()
-    d.comment(f"LIGGGHTS deck for scene '{scene['scene']['name']}' (kind simple_shear), "
-              f"template {TEMPLATE_VERSION}")
-    d.comment("Rendered by the granular workbench; SI units throughout.")
-    d.comment(f"dt = {dt:.6g} s = {scene['numerics']['timestep_fraction']:g} x Rayleigh time "
-              f"{t_r:.6g} s of the smallest grain")
-    preamble(d, scene, "p p p", "particles.data", scene["numerics"]["skin_d"] * box.d, dt)
+    def head(restart: str | None) -> Deck:
+        deck = Deck()
+        deck.comment(f"LIGGGHTS deck for scene '{scene['scene']['name']}' (kind simple_shear), "
+                     f"template {TEMPLATE_VERSION}"
+                     + (", resumed from the prepared packing" if restart else ""))
+        deck.comment("Rendered by the granular workbench; SI units throughout.")
+        deck.comment(f"dt = {dt:.6g} s = {scene['numerics']['timestep_fraction']:g} x Rayleigh "
+                     f"time {t_r:.6g} s of the smallest grain")
+        preamble(deck, scene, "p p p", "particles.data", scene["numerics"]["skin_d"] * box.d,
+                 dt, restart=restart)
+        deck.section("stage 1: grow to the target packing at zero friction, then relax"
+                     if restart is None else "materials (not stored in restart files)")
+        deck.add(*material_lines(scene, len(classes), friction=0.0, rolling=0.0, cohesion=0.0))
+        deck.add(f"pair_style gran {models}", "pair_coeff * *", "fix integr all nve/sphere")
+        if want_contacts:  # LIGGGHTS wants this compute defined before the first run
+            deck.add("compute pgl all pair/gran/local pos vel id force force_normal "
+                     "force_tangential torque history contactArea delta contactPoint")
+        if want_stress:
+            deck.add("compute sp all stress/atom pair")
+        deck.add(*thermo_lines(out["thermo_every"]))
+        return deck
 
-    d.section("stage 1: grow to the target packing at zero friction, then relax")
-    d.add(*material_lines(scene, len(classes), friction=0.0, rolling=0.0, cohesion=0.0))
-    d.add(f"pair_style gran {models}", "pair_coeff * *", "fix integr all nve/sphere")
-    if want_contacts:  # LIGGGHTS wants this compute defined before the first run
-        d.add("compute pgl all pair/gran/local pos vel id force force_normal force_tangential "
-              "torque history contactArea delta contactPoint")
-    d.add(*thermo_lines(out["thermo_every"]))
+    d = head(None)
     d.add(f"variable grow equal {fmt(s0)}+(1.0-{fmt(s0)})*elapsed/{grow}")
     for k, dk in enumerate(classes, start=1):
         d.add(f"group size{k} type {k}", f"variable d{k} equal {fmt(dk)}*v_grow",
@@ -119,10 +127,17 @@ def render(scene: dict[str, Any]) -> Rendered:
     d.add('print "WB stage grow"', f"run {grow}")
     d.add(*[f"unfix grow{k}" for k in range(1, len(classes) + 1)])
     d.add('print "WB stage relax"', f"run {relax}", "velocity all set 0.0 0.0 0.0 units box")
-
-    d.section("stage 2: walls made of the outer grain layers")
+    # LIGGGHTS refuses change_box after read_restart: the walls' boundary goes in first
     d.add("change_box all boundary p f p" if pressure is None else
           "change_box all boundary p fm p")
+    d.comment("the prepared packing, kept so that a killed run resumes here (in.resume)")
+    d.add("write_restart prep.restart.tmp", "shell mv prep.restart.tmp prep.restart",
+          'print "WB prep_done"')
+    resume = head("prep.restart")
+    main = Deck()
+    d_full = d
+    d = main
+    d.section("stage 2: walls made of the outer grain layers")
     d.add(f"region wallbot block INF INF INF {fmt(y_lo)} INF INF units box",
           f"region walltop block INF INF {fmt(y_hi)} INF INF INF units box",
           "group bot region wallbot", "group top region walltop",
@@ -163,8 +178,6 @@ def render(scene: dict[str, Any]) -> Rendered:
     d.add('print "WB stage transient"', f"run {transient}")
     if want_dump:
         cols = DUMP_COLUMNS + (STRESS_COLUMNS if want_stress else [])
-        if want_stress:
-            d.add("compute sp all stress/atom pair")
         # full precision: the default %g keeps 6 digits, too few for sums over contacts
         line_format = '"%d %d' + " %.17g" * (len(cols) - 2) + '"'
         d.add(f"dump parts all custom {dump_every} dump.particles " + " ".join(cols),
@@ -187,6 +200,7 @@ def render(scene: dict[str, Any]) -> Rendered:
         "steps": {"grow": grow, "relax": relax, "transient": transient, "steady": steady},
         "step_shear_start": grow + relax, "step_steady_start": grow + relax + transient,
         "total_steps": grow + relax + transient + steady,
+        "resume": {"deck": "in.resume", "marker": "WB prep_done", "file": "prep.restart"},
         "dump_every": dump_every, "series_every": series_every, "frames": frames + 1,
         "observables": sorted(obs),
         "files": {"series": "series.txt", "particles": "dump.particles" if want_dump else None,
@@ -197,5 +211,7 @@ def render(scene: dict[str, Any]) -> Rendered:
                     if want_dump else [],
                     "contacts": CONTACT_COLUMNS if want_contacts else []},
     }
-    return Rendered({"in.deck": d.text(), "particles.data": data_file(conf, part["density"])},
-                    plan)
+    body = main.lines
+    return Rendered({"in.deck": Deck(d_full.lines + body).text(),
+                     "in.resume": Deck(resume.lines + body).text(),
+                     "particles.data": data_file(conf, part["density"])}, plan)

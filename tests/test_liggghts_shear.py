@@ -190,3 +190,26 @@ def test_cg_contact_stress_equals_liggghts_per_atom_stress(run_preset):
         if checked == 5:
             break
     assert checked == 5
+
+
+def test_a_killed_run_resumes_from_the_prepared_packing(tmp_path):
+    """A run that died after its preparation restarts from prep.restart (no second growth
+    stage) and, LIGGGHTS's restart keeping the contact history, ends with the same numbers."""
+    import os
+
+    from workbench.runner import plan_job, run_job
+    from workbench.scenes import load_scene
+
+    scene = load_scene("ci-shear", SHORT)
+    job = plan_job(scene, out=tmp_path / "job")
+    first = run_job(job, progress=False)
+    assert first["resumed"] is False and (job.path / "prep.done").exists()
+    # the machine died during the shear stage: no summary, state running
+    os.remove(job.path / "summary.json")
+    job.dir.set_state("running")
+    again = run_job(plan_job(scene, out=tmp_path / "job"), progress=False)
+    assert again["resumed"] is True and again["cached"] is False
+    screen = (job.path / "screen.txt").read_text()
+    assert "WB stage grow" not in screen and "WB stage transient" in screen
+    for key in ("P", "tau", "mu", "phi", "T_k", "shear_rate"):
+        assert again[key] == pytest.approx(first[key], rel=1e-9), key

@@ -77,7 +77,10 @@ def run_job(job: Job, profile: Profile | None = None, progress: bool = True,
             timeout: float | None = None, force: bool = False) -> dict[str, Any]:
     """Run ``job`` unless it already finished; return its summary.
 
-    The summary carries ``cached: true`` when nothing was launched.
+    The summary carries ``cached: true`` when nothing was launched. A shear job whose
+    preparation finished before (``prep.done`` holds this job's hash, written when LIGGGHTS
+    printed its marker after moving ``prep.restart`` into place) resumes from the prepared
+    packing with ``in.resume`` (``resumed: true``); ``force`` starts from scratch.
     """
     profile = profile or SerialProfile()
     if job.dir.foreign():
@@ -94,17 +97,31 @@ def run_job(job: Job, profile: Profile | None = None, progress: bool = True,
         atomic_write(job.path / name, text)
     atomic_write_json(job.path / "plan.json", job.plan)
     (job.path / "summary.json").unlink(missing_ok=True)  # a stale summary never looks done
-    cmd = profile.command(job.rendered.deck_name)
+    deck, resumed = job.rendered.deck_name, False
+    resume = job.plan.get("resume")
+    marker_file = job.path / "prep.done"
+    if resume and force:
+        marker_file.unlink(missing_ok=True)
+    elif resume and marker_file.exists() and marker_file.read_text() == job.dir.digest \
+            and (job.path / resume["file"]).exists():
+        deck, resumed = resume["deck"], True  # the preparation finished before: skip it
+    cmd = profile.command(deck)
     job.dir.set_state("created", scene=job.scene.name, kind=job.scene.kind, command=cmd,
-                      np=profile.np, liggghts=liggghts_version())
+                      np=profile.np, liggghts=liggghts_version(), resumed=resumed)
     total = job.plan.get("total_steps") or job.plan.get("progress_units")
     bar = tqdm(total=total, disable=not progress, file=sys.stderr, leave=False,
                desc=job.scene.name, unit="step" if job.scene.kind != "tapping" else "tap")
     job.dir.set_state("running")
     t0 = time.time()
+    progress_line = _progress_parser(job.plan, bar)
+
+    def on_line(line: str) -> None:
+        progress_line(line)
+        if resume and line.startswith(resume["marker"]):
+            atomic_write(marker_file, job.dir.digest)  # the restart file is complete
+
     try:
-        result = run_process(cmd, job.path, on_line=_progress_parser(job.plan, bar),
-                             timeout=timeout)
+        result = run_process(cmd, job.path, on_line=on_line, timeout=timeout)
         summary = SUMMARIZERS[job.scene.kind](job.path, job.plan)
     except BaseException as exc:
         tail = getattr(exc, "log_tail", "")
@@ -115,7 +132,7 @@ def run_job(job: Job, profile: Profile | None = None, progress: bool = True,
         bar.close()
     summary.update(scene=job.scene.name, hash=job.dir.digest, job_dir=str(job.path),
                    wall_time_s=result.wall_time_s, np=profile.np, liggghts=liggghts_version(),
-                   warnings=result.warnings, cached=False)
+                   warnings=result.warnings, cached=False, resumed=resumed)
     atomic_write_json(job.path / "summary.json", summary)
     job.dir.set_state("finished", wall_time_s=result.wall_time_s)
     return summary
