@@ -281,3 +281,23 @@ def test_thousand_isochoric_cycles_relax_q_and_p():
     assert p_ends[-1] < 0.2 * p_ends[0]
     assert q_peaks[-1] < 0.6 * q_peaks[0]
     assert np.all(res.Delta >= 0) and np.all(res.T_g >= 0)
+
+
+def test_transport_coefficients_as_functions_of_density():
+    """Coefficients given as callables of rho: at constant density the run equals the one
+    with the constant values; under a volumetric flow (rho changes) the run stays regular."""
+    v_s, t_end = 10.0, 2 / (LAM1 * F * 10.0)
+    init = {"T_g": F * v_s, "u_s": 0.0, "Delta": 2e-4, "rho": RHO}
+    fm = M.replace(lam=lambda rho: M.lam * (rho / RHO) ** 2,
+                   lam1=lambda rho: M.lam1 * rho / RHO)
+    a = simulate_homogeneous(M, protocols.shear_rate(v_s), t_end, init, rtol=1e-10,
+                             t_eval=[t_end])
+    b = simulate_homogeneous(fm, protocols.shear_rate(v_s), t_end, init, rtol=1e-10,
+                             t_eval=[t_end])
+    assert b.u_s[-1] == pytest.approx(a.u_s[-1], rel=1e-9)
+    assert b.Delta[-1] == pytest.approx(a.Delta[-1], rel=1e-9)
+    grad = np.diag([-20.0, 0.0, 0.0])  # uniaxial compression: rho rises by continuity
+    c = simulate_homogeneous(fm, protocols.velocity_gradient(lambda t: grad), 1e-3, init,
+                             rtol=1e-8, t_eval=[0, 1e-3])
+    assert c.status == "finished" and c.rho[-1] == pytest.approx(RHO * math.exp(20e-3),
+                                                                  rel=1e-6)
