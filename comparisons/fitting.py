@@ -1,0 +1,105 @@
+"""Weighted nonlinear least squares with bounded parameters, standard errors from the
+covariance, information criteria, and a stored report for every fit.
+
+``fit`` uses ``scipy.optimize.least_squares`` (trust-region reflective, bounds) on the
+residuals ``(y - model(x, *p)) / yerr``. The covariance is ``(J^T J)^-1``, scaled by the
+reduced chi-square when the errors are only relative (``absolute_sigma=False``). A fit that
+does not converge, has fewer points than parameters or a singular covariance raises
+:class:`FitError` instead of returning NaN.
+
+>>> import numpy as np
+>>> x = np.linspace(0, 1, 20); y = 2.0 + 3.0 * x
+>>> r = fit(lambda x, a, b: a + b * x, x, y, np.full(20, 0.1), p0=[1, 1], names=["a", "b"])
+>>> round(r.params["a"], 6), round(r.params["b"], 6)
+(2.0, 3.0)
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from scipy.optimize import least_squares
+
+
+class FitError(RuntimeError):
+    """A fit that cannot be trusted (no convergence, singular covariance, too few points)."""
+
+
+@dataclass
+class FitResult:
+    model: str
+    params: dict[str, float]
+    errors: dict[str, float]
+    n_points: int
+    chi2: float
+    chi2_red: float
+    aic: float
+    bic: float
+    covariance: np.ndarray
+    report: dict[str, Any] = field(default_factory=dict)
+
+    def row(self) -> dict[str, Any]:
+        """A flat table row: value and standard error of each parameter, fit statistics."""
+        out: dict[str, Any] = {"model": self.model, "n_points": self.n_points,
+                               "chi2_red": self.chi2_red, "aic": self.aic, "bic": self.bic}
+        for k, v in self.params.items():
+            out[k] = v
+            out[f"{k}_err"] = self.errors[k]
+        return out
+
+
+def fit(model: Callable, x, y, yerr, p0: Sequence[float], names: Sequence[str],
+        bounds: tuple[Sequence[float], Sequence[float]] | None = None,
+        absolute_sigma: bool = True, label: str | None = None) -> FitResult:
+    """Fit ``model(x, *p)`` to ``y +- yerr``; see the module docstring."""
+    x = np.asarray(x, dtype=float)
+    y = np.asarray(y, dtype=float)
+    yerr = np.asarray(yerr, dtype=float)
+    ok = np.isfinite(y) & np.isfinite(yerr) & (yerr > 0)
+    if x.ndim == 1:
+        ok &= np.isfinite(x)
+        x = x[ok]
+    else:
+        x = x[:, ok]
+    y, yerr = y[ok], yerr[ok]
+    k = len(p0)
+    if len(y) <= k:
+        raise FitError(f"{label or 'fit'}: {len(y)} usable points for {k} parameters")
+    lo, hi = bounds if bounds is not None else ([-np.inf] * k, [np.inf] * k)
+
+    def residuals(p):
+        return (y - model(x, *p)) / yerr
+
+    sol = least_squares(residuals, np.asarray(p0, dtype=float), bounds=(lo, hi),
+                        method="trf", x_scale="jac", max_nfev=20000)
+    if not sol.success:
+        raise FitError(f"{label or 'fit'}: did not converge ({sol.message})")
+    chi2 = float(np.sum(sol.fun**2))
+    dof = len(y) - k
+    jac = sol.jac
+    try:
+        cov = np.linalg.inv(jac.T @ jac)
+    except np.linalg.LinAlgError as exc:
+        raise FitError(f"{label or 'fit'}: singular covariance") from exc
+    if not absolute_sigma:
+        cov = cov * chi2 / dof
+    err = np.sqrt(np.diag(cov))
+    if not np.all(np.isfinite(err)):
+        raise FitError(f"{label or 'fit'}: undefined standard errors")
+    n = len(y)
+    # Gaussian likelihood with the given errors: -2 ln L = chi2 + const
+    aic = chi2 + 2 * k
+    bic = chi2 + k * math.log(n)
+    at_bound = [nm for nm, v, a, b in zip(names, sol.x, lo, hi, strict=True)
+                if np.isclose(v, a) or np.isclose(v, b)]
+    report = {"message": sol.message, "nfev": int(sol.nfev), "cost": float(sol.cost),
+              "at_bound": at_bound, "p0": list(map(float, p0)), "absolute_sigma":
+              absolute_sigma}
+    return FitResult(label or getattr(model, "__name__", "model"),
+                     dict(zip(names, map(float, sol.x), strict=True)),
+                     dict(zip(names, map(float, err), strict=True)), n, chi2, chi2 / dof,
+                     aic, bic, cov, report)
