@@ -19,7 +19,7 @@ from comparisons.models import (
 
 TRIALS = 50
 # I spans 1e-3 .. 1, across I0: mu2 and I0 are only identified with data beyond I0
-I = np.logspace(-3, 0, 16)
+I_GRID = np.logspace(-3, 0, 16)
 MU_I = {"mu1": 0.38, "mu2": 0.64, "I0": 0.28}
 GSH = {"mu1": 0.38, "c2": (0.64 - 0.38) / 0.4**2}  # mu2 = 0.64, I0 = 0.4
 
@@ -59,8 +59,8 @@ def test_mu_I_data_recovered_and_selected():
     rng = np.random.default_rng(11)
     fits, picks = [], []
     for _ in range(TRIALS):
-        y, err = _noisy(rng, mu_of_I(I, **MU_I), 0.01)
-        a, b = _fit_both(I, y, err)
+        y, err = _noisy(rng, mu_of_I(I_GRID, **MU_I), 0.01)
+        a, b = _fit_both(I_GRID, y, err)
         fits.append(a)
         picks.append(_pick(a, b))
     cov = _coverage(fits, MU_I)
@@ -70,7 +70,7 @@ def test_mu_I_data_recovered_and_selected():
 
 def test_gsh_data_recovered_and_selected():
     rng = np.random.default_rng(12)
-    grid = I[I < 0.4]  # I_hat = (I/I0)^2 <= 1
+    grid = I_GRID[I_GRID < 0.4]  # I_hat = (I/I0)^2 <= 1
     fits, picks = [], []
     for _ in range(TRIALS):
         y, err = _noisy(rng, gsh_mu_of_I(grid, **GSH), 0.01)
@@ -98,7 +98,7 @@ def test_small_I_exponent():
     """mu - mu1 = c I^alpha on the small-I part: alpha = 2 for GSH data, 1 for mu(I) data
     (mu(I) is linear for I << I0), each within 2 sigma in >= 90 % of trials."""
     rng = np.random.default_rng(13)
-    small = I[I < 0.05]
+    small = I_GRID[I_GRID < 0.05]
     for model, truth, alpha in ((gsh_mu_of_I, GSH, 2.0), (mu_of_I, MU_I, 1.0)):
         hits = []
         for _ in range(TRIALS):
