@@ -111,6 +111,31 @@ def cmd_gsh(args: argparse.Namespace) -> int:
     return 0 if summary["success"] or summary["status"] != "failed" else 1
 
 
+def cmd_fit(args: argparse.Namespace) -> int:
+    from comparisons import columns, report
+
+    try:
+        table = columns.load(args.results)
+    except columns.TableError as exc:
+        print(f"workbench fit: {exc}", file=sys.stderr)
+        return 2
+    summary = report.run_fits(table, args.out or "fits")
+    if args.json:
+        print(json.dumps(summary, indent=2))
+    else:
+        r = summary["rheology"]
+        print(f"{len(table)} runs; rheology ({r['convention']}): preferred {r['preferred']}, "
+              f"AIC mu(I) {r['aic_mu_I']}, AIC GSH {r['aic_gsh']}")
+        if r["alpha"] is not None:
+            print(f"  small-I exponent alpha = {r['alpha']:.3g} ± {r['alpha_err']:.2g} "
+                  "(GSH 2, mu(I) 1)")
+        for b in summary["bagnold"]:
+            print(f"  phi {b['phi']:g}: T_k ~ v_s^n, n = {b['n']:.3g} ± {b['n_err']:.2g}")
+        print("  tables: " + ", ".join(summary["tables"]))
+        print("  plots: " + ", ".join(summary["plots"]))
+    return 0
+
+
 def cmd_presets(args: argparse.Namespace) -> int:
     import tomllib
 
@@ -151,6 +176,12 @@ def build_parser() -> argparse.ArgumentParser:
     g.add_argument("--out", help="output folder (default runs/gsh-<name>)")
     g.add_argument("--json", action="store_true")
     g.set_defaults(func=cmd_gsh)
+
+    f = sub.add_parser("fit", help="fit GSH and mu(I) to DEM results: tables and plots")
+    f.add_argument("results", help="a runs directory, or a results table (.csv/.parquet)")
+    f.add_argument("--out", help="output folder (default fits/)")
+    f.add_argument("--json", action="store_true")
+    f.set_defaults(func=cmd_fit)
 
     ls = sub.add_parser("presets", help="list the bundled scene presets")
     ls.set_defaults(func=cmd_presets)

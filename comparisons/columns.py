@@ -1,0 +1,87 @@
+"""The tidy results table the fits read: one row per run, SI units, documented here only.
+
+Friction conventions: ``mu = tau / P`` with ``tau = -p_xy = |sigma_xy|`` (the mu(I)
+literature); ``mu_s = sigma_s / P`` with ``sigma_s = |sigma*_ij|`` (the GSH paper).
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+COLUMNS = {
+    "run_id": ("", "job hash (first 12 hex digits)"),
+    "kind": ("", "scene kind"),
+    "phi": ("", "volume fraction of the central slab"),
+    "phi_target": ("", "prepared volume fraction (constant-volume runs)"),
+    "shear_rate": ("1/s", "measured bulk shear rate gamma_dot"),
+    "v_s": ("1/s", "|v*_ij| = gamma_dot / sqrt(2)"),
+    "d": ("m", "mean grain diameter"),
+    "rho_p": ("kg/m^3", "grain material density"),
+    "friction": ("", "Coulomb friction coefficient of the contacts"),
+    "restitution": ("", "normal restitution coefficient"),
+    "P": ("Pa", "pressure tr(p)/3, compression positive"),
+    "tau": ("Pa", "shear stress -p_xy = |sigma_xy|"),
+    "sigma_s": ("Pa", "|sigma*_ij| (norm of the stress deviator)"),
+    "mu": ("", "tau / P"),
+    "mu_s": ("", "sigma_s / P"),
+    "I": ("", "inertial number gamma_dot d / sqrt(P / rho_p)"),
+    "T_k": ("m^2/s^2", "translational velocity variance per unit mass"),
+}
+REQUIRED = ["run_id", "kind", "phi", "shear_rate", "d", "rho_p", "friction", "restitution",
+            "P", "tau", "sigma_s", "mu", "I", "T_k"]
+WITH_ERRORS = ["phi", "shear_rate", "P", "tau", "sigma_s", "mu", "I", "T_k"]
+
+
+class TableError(ValueError):
+    pass
+
+
+def check(df: pd.DataFrame) -> pd.DataFrame:
+    """Refuse a table that lacks a required column or its ``*_err``."""
+    need = REQUIRED + [f"{c}_err" for c in WITH_ERRORS]
+    missing = [c for c in need if c not in df.columns]
+    if missing:
+        raise TableError(f"results table lacks column(s) {missing}; see "
+                         "comparisons/columns.py for the names and units")
+    out = df.copy()
+    if "v_s" not in out:
+        out["v_s"] = out["shear_rate"] / np.sqrt(2.0)
+        out["v_s_err"] = out["shear_rate_err"] / np.sqrt(2.0)
+    return out
+
+
+def from_runs(runs: str | Path) -> pd.DataFrame:
+    """Collect the finished simple-shear jobs under ``runs`` (their summary.json/scene.json)."""
+    rows = []
+    for summary_path in sorted(Path(runs).glob("*/summary.json")):
+        s = json.loads(summary_path.read_text())
+        if s.get("kind") != "simple_shear" or "P" not in s:
+            continue
+        scene = json.loads((summary_path.parent / "scene.json").read_text())
+        row = {"run_id": s["hash"][:12], "kind": s["kind"], "phi_target": s.get("phi_target"),
+               "d": s["d"], "rho_p": s["rho_p"], "friction": scene["contact"]["friction"],
+               "restitution": scene["contact"]["restitution"],
+               "I": s["inertial_number"], "I_err": s["inertial_number_err"]}
+        for c in ("phi", "shear_rate", "P", "tau", "sigma_s", "mu", "mu_s", "T_k"):
+            row[c] = s[c]
+            row[f"{c}_err"] = s[f"{c}_err"]
+        rows.append(row)
+    if not rows:
+        raise TableError(f"{runs}: no finished simple-shear jobs with stresses")
+    return check(pd.DataFrame(rows))
+
+
+def load(results: str | Path) -> pd.DataFrame:
+    """A runs directory, or a CSV / Parquet table."""
+    path = Path(results)
+    if path.is_dir():
+        return from_runs(path)
+    if path.suffix == ".csv":
+        return check(pd.read_csv(path))
+    if path.suffix == ".parquet":
+        return check(pd.read_parquet(path))
+    raise TableError(f"{results}: not a runs directory, .csv or .parquet file")

@@ -1,0 +1,80 @@
+"""``workbench fit``: tables, reports and plots from a results table and from real runs."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from comparisons.columns import TableError, check
+from comparisons.models import mu_of_I
+from workbench.cli import main
+
+
+def synthetic_table(n=24, seed=1):
+    rng = np.random.default_rng(seed)
+    inertial = np.logspace(-3, 0, n)
+    mu = mu_of_I(inertial, 0.38, 0.64, 0.28)
+    phi = np.repeat([0.55, 0.58, 0.6], n // 3)
+    rate = np.tile(np.logspace(0, 2, n // 3), 3)
+    tk = 1e-6 * rate**2 * (1 + 0.02 * rng.normal(size=n))
+    P = 100 + 0.01 * rate**2
+    df = pd.DataFrame({"run_id": [f"r{i}" for i in range(n)], "kind": "simple_shear",
+                       "phi": phi, "phi_target": phi, "shear_rate": rate, "d": 0.002,
+                       "rho_p": 2500.0, "friction": 0.5, "restitution": 0.5, "P": P,
+                       "tau": mu * P, "sigma_s": np.sqrt(2) * mu * P,
+                       "mu": mu * (1 + 0.01 * rng.normal(size=n)), "I": inertial,
+                       "T_k": tk})
+    for c in ("phi", "shear_rate", "P", "tau", "sigma_s", "I"):
+        df[f"{c}_err"] = 0.01 * np.abs(df[c])
+    df["mu_err"] = 0.01 * mu
+    df["T_k_err"] = 0.02 * tk
+    return df
+
+
+def test_fit_command_writes_tables_reports_and_plots(tmp_path, capsys):
+    path = tmp_path / "results.csv"
+    synthetic_table().to_csv(path, index=False)
+    out = tmp_path / "fits"
+    assert main(["fit", str(path), "--out", str(out), "--json"]) == 0
+    summary = json.loads(capsys.readouterr().out)
+    r = summary["rheology"]
+    assert r["preferred"] == "mu_I" and r["aic_mu_I"] < r["aic_gsh"]
+    assert r["mu1"] == pytest.approx(0.38, abs=0.02)
+    assert len(summary["bagnold"]) == 3
+    for b in summary["bagnold"]:
+        assert abs(b["n"] - 2) < 3 * b["n_err"] + 0.05
+    for p in summary["tables"] + summary["plots"]:
+        assert (tmp_path / p).exists() or __import__("os").path.exists(p)
+    table = pd.read_csv(out / "fits.csv")
+    assert {"fit", "n_points", "chi2_red", "aic", "bic"} <= set(table.columns)
+    assert "\\begin{tabular}" in (out / "fits.tex").read_text()
+
+
+def test_incomplete_table_is_refused(tmp_path, capsys):
+    df = synthetic_table().drop(columns=["T_k_err"])
+    with pytest.raises(TableError, match="T_k_err"):
+        check(df)
+    path = tmp_path / "bad.csv"
+    df.to_csv(path, index=False)
+    assert main(["fit", str(path), "--out", str(tmp_path / "o")]) == 2
+
+
+@pytest.mark.liggghts
+def test_fit_on_real_runs(tmp_path, capsys):
+    """Four short ci-shear runs at one volume fraction, collected from their job folders."""
+    from workbench.runner import run_scene
+    from workbench.scenes import load_scene
+
+    for rate in (25.0, 50.0, 100.0, 200.0):
+        run_scene(load_scene("ci-shear", {"protocol.shear_rate": rate, "protocol.strain": 6.0,
+                                          "protocol.steady_strain": 2.0}),
+                  progress=False, root=tmp_path / "runs")
+    assert main(["fit", str(tmp_path / "runs"), "--out", str(tmp_path / "fits"),
+                 "--json"]) == 0
+    summary = json.loads(capsys.readouterr().out)
+    assert summary["rheology"]["preferred"] in ("mu_I", "gsh")
+    assert len(summary["bagnold"]) == 1 and summary["bagnold"][0]["n_err"] > 0
+    assert (tmp_path / "fits" / "mu_vs_I.png").exists()
