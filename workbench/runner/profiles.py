@@ -65,7 +65,8 @@ def liggghts_version(executable: str | None = None) -> str:
     if shutil.which(exe) is None:
         return "missing"
     try:
-        out = subprocess.run([exe, "-log", "none", "-h"], capture_output=True, text=True, timeout=30,
+        out = subprocess.run([exe, "-log", "none", "-h"], capture_output=True, text=True,
+                             timeout=30,
                              stdin=subprocess.DEVNULL).stdout
     except (OSError, subprocess.TimeoutExpired):
         return "unknown"
