@@ -11,7 +11,7 @@ import numpy as np
 import pandas as pd
 
 from .fitting import FitResult
-from .rheology import fit_mu, fit_per_phi
+from .rheology import fit_mu, fit_per_phi, phi_groups
 
 
 def _cell(v: Any) -> str:
@@ -50,7 +50,15 @@ def _plots(df: pd.DataFrame, mu: dict[str, Any], per_phi, out: Path) -> list[str
 
     from .models import gsh_mu_of_I, mu_of_I
 
-    paths = []
+    paths: list[Path] = []
+
+    def finish(fig, ax, name: str) -> None:
+        ax.legend()
+        fig.tight_layout()
+        paths.append(out / name)
+        fig.savefig(paths[-1], dpi=110)
+        plt.close(fig)
+
     fig, ax = plt.subplots(figsize=(5.5, 4))
     ax.errorbar(df["I"], df["mu"], yerr=df["mu_err"], xerr=df["I_err"], fmt="o", ms=4,
                 label="DEM")
@@ -62,15 +70,10 @@ def _plots(df: pd.DataFrame, mu: dict[str, Any], per_phi, out: Path) -> list[str
     ax.set_xscale("log")
     ax.set_xlabel("I")
     ax.set_ylabel("mu = tau / P")
-    ax.legend()
-    fig.tight_layout()
-    paths.append(out / "mu_vs_I.png")
-    fig.savefig(paths[-1], dpi=110)
-    plt.close(fig)
+    finish(fig, ax, "mu_vs_I.png")
 
     fig, ax = plt.subplots(figsize=(5.5, 4))
-    key = df["phi_target"].fillna(df["phi"]).round(2)
-    for phi, g in df.groupby(key):
+    for phi, g in phi_groups(df):
         ax.errorbar(g["v_s"], g["T_k"], yerr=g["T_k_err"], fmt="o", ms=4, label=f"phi {phi:g}")
     v = np.array([df["v_s"].min(), df["v_s"].max()])
     ax.plot(v, df["T_k"].median() * (v / df["v_s"].median()) ** 2, "k--", label="slope 2")
@@ -78,11 +81,7 @@ def _plots(df: pd.DataFrame, mu: dict[str, Any], per_phi, out: Path) -> list[str
     ax.set_yscale("log")
     ax.set_xlabel("v_s (1/s)")
     ax.set_ylabel("T_k (m^2/s^2)")
-    ax.legend()
-    fig.tight_layout()
-    paths.append(out / "T_k_vs_v_s.png")
-    fig.savefig(paths[-1], dpi=110)
-    plt.close(fig)
+    finish(fig, ax, "T_k_vs_v_s.png")
     return [str(p) for p in paths]
 
 

@@ -43,11 +43,15 @@ def fit_mu(df: pd.DataFrame) -> dict[str, object]:
     return out
 
 
+def phi_groups(df: pd.DataFrame, decimals: int = 2):
+    """Runs grouped by their (rounded) target volume fraction, or the measured one."""
+    return df.groupby(df["phi_target"].fillna(df["phi"]).round(decimals))
+
+
 def fit_per_phi(df: pd.DataFrame, decimals: int = 2) -> list[dict[str, object]]:
     """Bagnold exponent of T_k and eq. 27 for P, per (rounded) target volume fraction."""
-    key = df["phi_target"].fillna(df["phi"]).round(decimals)
     rows = []
-    for phi, g in df.groupby(key):
+    for phi, g in phi_groups(df, decimals):
         if len(g) < 3:
             continue
         v, tk, tke = g["v_s"].to_numpy(), g["T_k"].to_numpy(), g["T_k_err"].to_numpy()

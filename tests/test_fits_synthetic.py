@@ -55,31 +55,27 @@ def _pick(a, b):
     return compare({"mu_I": a, "gsh": b})["preferred"]
 
 
-def test_mu_I_data_recovered_and_selected():
-    rng = np.random.default_rng(11)
+def _recover_and_select(seed, model, truth, grid, name):
+    """Generate from ``model``; its own fit must cover the truth and win the comparison."""
+    rng = np.random.default_rng(seed)
     fits, picks = [], []
     for _ in range(TRIALS):
-        y, err = _noisy(rng, mu_of_I(I_GRID, **MU_I), 0.01)
-        a, b = _fit_both(I_GRID, y, err)
-        fits.append(a)
+        y, err = _noisy(rng, model(grid, **truth), 0.01)
+        a, b = _fit_both(grid, y, err)
+        fits.append(a if name == "mu_I" else b)
         picks.append(_pick(a, b))
-    cov = _coverage(fits, MU_I)
+    cov = _coverage(fits, truth)
     assert all(c >= 0.9 for c in cov.values()), cov
-    assert np.mean(np.array(picks) == "mu_I") >= 0.9
+    assert np.mean(np.array(picks) == name) >= 0.9
+
+
+def test_mu_I_data_recovered_and_selected():
+    _recover_and_select(11, mu_of_I, MU_I, I_GRID, "mu_I")
 
 
 def test_gsh_data_recovered_and_selected():
-    rng = np.random.default_rng(12)
     grid = I_GRID[I_GRID < 0.4]  # I_hat = (I/I0)^2 <= 1
-    fits, picks = [], []
-    for _ in range(TRIALS):
-        y, err = _noisy(rng, gsh_mu_of_I(grid, **GSH), 0.01)
-        a, b = _fit_both(grid, y, err)
-        fits.append(b)
-        picks.append(_pick(a, b))
-    cov = _coverage(fits, GSH)
-    assert all(c >= 0.9 for c in cov.values()), cov
-    assert np.mean(np.array(picks) == "gsh") >= 0.9
+    _recover_and_select(12, gsh_mu_of_I, GSH, grid, "gsh")
 
 
 def test_gsh_mu_of_ihat_recovers_mu1_mu2():
