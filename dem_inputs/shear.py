@@ -58,6 +58,23 @@ def timestep(scene: dict[str, Any]) -> tuple[float, float]:
     return scene["numerics"]["timestep_fraction"] * t_r, t_r
 
 
+def cessation_plan(prot: dict[str, Any], dt: float) -> dict[str, Any]:
+    """Dump stages after the walls stop: four stages whose intervals double (k, 2k, 4k, 8k
+    steps), a quarter of the frames each, so the snapshots are spaced roughly
+    logarithmically over ``cessation_time / shear_rate`` seconds.
+
+    >>> cessation_plan({"cessation_time": 10.0, "shear_rate": 50.0, "cessation_frames": 100},
+    ...                1e-5)["stages"]
+    [(53, 1325), (106, 2650), (212, 5300), (424, 10600)]
+    """
+    total = prot["cessation_time"] / prot["shear_rate"] / dt
+    per_stage = max(2, prot["cessation_frames"] // 4)
+    k = max(1, round(total / (per_stage * 15)))
+    stages = [(k * 2**i, k * 2**i * per_stage) for i in range(4)]
+    return {"stages": stages, "steps": sum(s for _, s in stages),
+            "files": [f"dump.cessation.{i}" for i in range(4)], "columns": DUMP_COLUMNS}
+
+
 def render(scene: dict[str, Any]) -> Rendered:
     """The deck, the data file and the plan of a simple-shear scene."""
     part, prot, out = scene["particles"], scene["protocol"], scene["outputs"]
@@ -186,7 +203,22 @@ def render(scene: dict[str, Any]) -> Rendered:
         d.add(f"dump contacts all local {dump_every} dump.contacts index "
               + " ".join(f"c_pgl[{i}]" for i in range(1, 36)),
               'dump_modify contacts format "%d' + " %.17g" * 35 + '"')
-    d.add('print "WB stage steady"', f"run {steady}", 'print "WB done"')
+    d.add('print "WB stage steady"', f"run {steady}")
+    cessation = cessation_plan(prot, dt) if prot["cessation"] else None
+    if cessation is not None:
+        d.section("stage 4: cessation: the walls stop, the grains cool freely")
+        if want_dump:
+            d.add("undump parts")
+        if want_contacts:
+            d.add("undump contacts")
+        d.add("unfix wallbot", "fix wallbot bot move linear 0.0 0.0 0.0 units box",
+              "unfix walltop", "fix walltop top move linear 0.0 0.0 0.0 units box")
+        line_format = '"%d %d' + " %.17g" * (len(DUMP_COLUMNS) - 2) + '"'
+        for k, (every, steps) in enumerate(cessation["stages"]):
+            d.add(f"dump cess{k} all custom {every} dump.cessation.{k} " + " ".join(DUMP_COLUMNS),
+                  f"dump_modify cess{k} sort id format {line_format}",
+                  f'print "WB stage cessation {k}"', f"run {steps}", f"undump cess{k}")
+    d.add('print "WB done"')
 
     plan = {
         "kind": "simple_shear", "template": TEMPLATE_VERSION, "dt": dt, "t_rayleigh": t_r,
@@ -199,7 +231,10 @@ def render(scene: dict[str, Any]) -> Rendered:
         "phi_prepared": phi_exact, "shrink": s0,
         "steps": {"grow": grow, "relax": relax, "transient": transient, "steady": steady},
         "step_shear_start": grow + relax, "step_steady_start": grow + relax + transient,
-        "total_steps": grow + relax + transient + steady,
+        "step_steady_end": grow + relax + transient + steady,
+        "total_steps": grow + relax + transient + steady
+        + (cessation["steps"] if cessation else 0),
+        "cessation": cessation,
         "resume": {"deck": "in.resume", "marker": "WB prep_done", "file": "prep.restart"},
         "dump_every": dump_every, "series_every": series_every, "frames": frames + 1,
         "observables": sorted(obs),

@@ -213,3 +213,21 @@ def test_a_killed_run_resumes_from_the_prepared_packing(tmp_path):
     assert "WB stage grow" not in screen and "WB stage transient" in screen
     for key in ("P", "tau", "mu", "phi", "T_k", "shear_rate"):
         assert again[key] == pytest.approx(first[key], rel=1e-9), key
+
+
+def test_cessation_leaves_the_steady_window_untouched_and_cools(ci_shear, run_preset):
+    """Reference: the same deterministic run without the cessation stage (the steady-state
+    summary must be identical), and energy decay after the walls stop."""
+    s = run_preset("ci-shear", {"protocol.cessation": True})
+    for key in ("P", "tau", "mu", "T_k", "phi", "P_check", "tau_wall"):
+        assert s[key] == ci_shear[key], key
+    df = pd.read_csv(f"{s['job_dir']}/cessation.csv")
+    assert len(df) == s["cessation_frames"] >= 90 and (df["t_s"].diff().dropna() > 0).all()
+    tk = df["T_k_m2_per_s2"].to_numpy()
+    # the first snapshot is within a few collision times of the stop: still near the steady T_k
+    # (the cubic profile spans the whole bulk, the steady T_k only the central slab)
+    assert 0.5 < tk[0] / ci_shear["T_k"] < 3
+    assert tk[-1] < 0.01 * tk[0]
+    # cooling is monotonic once the mean-flow transient is over (10 % noise allowed)
+    late = tk[len(tk) // 4:]
+    assert (late[1:] < 1.1 * late[:-1]).all()

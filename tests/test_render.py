@@ -143,3 +143,24 @@ def test_random_start_has_no_overlaps():
     assert np.all(dist >= rad[:, None] + rad[None, :])
     assert np.all((pos >= 0) & (pos < length))
     assert np.sum(np.pi / 6 * conf.diameters**3) / length**3 == pytest.approx(0.25)
+
+
+def test_cessation_stage_only_when_asked():
+    assert "cessation" not in deck("ci-shear")
+    text = deck("ci-shear", protocol__cessation=True)
+    cmds = commands(text.split("stage 4")[1])[1:]  # after the section title
+    # the steady dump stops, both walls are held still, then four dump stages follow
+    assert cmds[0] == "undump parts"
+    assert "fix wallbot bot move linear 0.0 0.0 0.0 units box" in cmds
+    assert "fix walltop top move linear 0.0 0.0 0.0 units box" in cmds
+    everys = [int(c.split()[4]) for c in cmds if c.startswith("dump cess")]
+    assert len(everys) == 4 and everys == [everys[0] * 2**i for i in range(4)]
+
+
+def test_cessation_is_refused_under_pressure_control():
+    from workbench.scenes import SceneError
+
+    with pytest.raises(SceneError, match="protocol.cessation"):
+        load_scene("shear-pressure", {"protocol.cessation": True})
+    with pytest.raises(SceneError, match="only used with protocol.cessation"):
+        load_scene("ci-shear", {"protocol.cessation_time": 5.0})

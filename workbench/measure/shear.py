@@ -161,7 +161,8 @@ def summarize_shear(workdir: Path, plan: dict[str, Any]) -> dict[str, Any]:
     }
 
     ser = read_series(workdir / files["series"], plan["columns"]["series"])
-    ser = ser[ser["step"] > plan["step_steady_start"]]
+    steady_end = plan.get("step_steady_end", math.inf)
+    ser = ser[(ser["step"] > plan["step_steady_start"]) & (ser["step"] <= steady_end)]
     load = plan["pressure_target"] * area if plan["control"] == "pressure" else 0.0
     wall_p = ((ser["top_fy"] + load) - ser["bot_fy"]) / (2 * area)
     wall_tau = (ser["bot_fx"] - ser["top_fx"]) / (2 * area)
@@ -184,7 +185,7 @@ def summarize_shear(workdir: Path, plan: dict[str, Any]) -> dict[str, Any]:
         rows = []
         required = ["id", "y", "vx", "vy", "vz", "radius", "mass"]
         for frame in iter_frames(workdir / files["particles"], required=required):
-            if frame.step < plan["step_steady_start"]:
+            if frame.step < plan["step_steady_start"] or frame.step > steady_end:
                 continue
             rows.append(_frame_measure(frame, wall, plan, edges, acc))
         if not rows:
@@ -206,4 +207,8 @@ def summarize_shear(workdir: Path, plan: dict[str, Any]) -> dict[str, Any]:
         from .shear_cg import cg_profiles
 
         summary.update(cg_profiles(workdir, plan))
+    if plan.get("cessation"):
+        from .cessation import summarize_cessation
+
+        summary.update(summarize_cessation(workdir, plan))
     return summary

@@ -144,6 +144,13 @@ PROTOCOL = {
                             lo=100, hi=10_000_000),
         "relax_steps": Field(int, 4000, "timesteps to relax the grown packing", lo=0,
                              hi=10_000_000),
+        "cessation": Field(bool, False, "after the averaging window the walls stop and T_k(t) "
+                           "is recorded (shear cessation; constant volume only)"),
+        "cessation_time": Field(NUM, 10.0, "how long the cessation is followed, in units of "
+                                "1/shear_rate", "1/shear_rate", lo=0, hi=1e5, lo_open=True),
+        "cessation_frames": Field(int, 100, "snapshots after the walls stop, at intervals "
+                                  "doubling in four stages (roughly log-spaced)", lo=8,
+                                  hi=100_000),
     },
     "tapping": {
         "gamma": Field(NUM, 3.0, "tap intensity Gamma = a omega^2 / g", lo=0, hi=100,

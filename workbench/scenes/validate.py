@@ -183,6 +183,13 @@ def _cross_checks(s: dict[str, Any], given: set[str], kind: str) -> list[Problem
             p.append(Problem("protocol.steady_strain", prot["steady_strain"],
                              f"must be below protocol.strain = {prot['strain']:g}; allowed "
                              f"0 <= value < {prot['strain']:g}"))
+        if prot["cessation"] and has_p:
+            p.append(Problem("protocol.cessation", True, "shear cessation is run at constant "
+                             "volume; use protocol.volume_fraction, or set cessation = false"))
+        for key in ("cessation_time", "cessation_frames"):
+            if f"protocol.{key}" in given and not prot["cessation"]:
+                p.append(Problem(f"protocol.{key}", prot[key], "only used with "
+                                 "protocol.cessation = true"))
         if not has_p and "protocol.initial_volume_fraction" in given:
             p.append(Problem("protocol.initial_volume_fraction", prot["initial_volume_fraction"],
                              "only used with protocol.pressure"))
