@@ -54,22 +54,32 @@ def check(df: pd.DataFrame) -> pd.DataFrame:
     return out
 
 
-def from_runs(runs: str | Path) -> pd.DataFrame:
-    """Collect the finished simple-shear jobs under ``runs`` (their summary.json/scene.json)."""
-    rows = []
-    for summary_path in sorted(Path(runs).glob("*/summary.json")):
-        s = json.loads(summary_path.read_text())
-        if s.get("kind") != "simple_shear" or "P" not in s:
-            continue
-        scene = json.loads((summary_path.parent / "scene.json").read_text())
-        row = {"run_id": s["hash"][:12], "kind": s["kind"], "phi_target": s.get("phi_target"),
-               "d": s["d"], "rho_p": s["rho_p"], "friction": scene["contact"]["friction"],
-               "restitution": scene["contact"]["restitution"],
-               "I": s["inertial_number"], "I_err": s["inertial_number_err"]}
-        for c in ("phi", "shear_rate", "P", "tau", "sigma_s", "mu", "mu_s", "T_k"):
-            row[c] = s[c]
-            row[f"{c}_err"] = s[f"{c}_err"]
-        rows.append(row)
+def row_from_job(job_dir: str | Path) -> dict | None:
+    """The table row of one finished simple-shear job directory, or None for other jobs."""
+    job_dir = Path(job_dir)
+    try:
+        s = json.loads((job_dir / "summary.json").read_text())
+    except FileNotFoundError:
+        return None
+    if s.get("kind") != "simple_shear" or "P" not in s:
+        return None
+    scene = json.loads((job_dir / "scene.json").read_text())
+    row = {"run_id": s["hash"][:12], "kind": s["kind"], "phi_target": s.get("phi_target"),
+           "d": s["d"], "rho_p": s["rho_p"], "friction": scene["contact"]["friction"],
+           "restitution": scene["contact"]["restitution"],
+           "I": s["inertial_number"], "I_err": s["inertial_number_err"]}
+    for c in ("phi", "shear_rate", "P", "tau", "sigma_s", "mu", "mu_s", "T_k"):
+        row[c] = s[c]
+        row[f"{c}_err"] = s[f"{c}_err"]
+    return row
+
+
+def from_runs(runs: str | Path | list[Path]) -> pd.DataFrame:
+    """Collect the finished simple-shear jobs under ``runs`` (a runs directory, or a list of
+    job directories), from their summary.json and scene.json."""
+    dirs = sorted(p.parent for p in Path(runs).glob("*/summary.json")) \
+        if isinstance(runs, (str, Path)) else list(runs)
+    rows = [r for r in map(row_from_job, dirs) if r is not None]
     if not rows:
         raise TableError(f"{runs}: no finished simple-shear jobs with stresses")
     return check(pd.DataFrame(rows))

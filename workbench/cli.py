@@ -123,16 +123,73 @@ def cmd_fit(args: argparse.Namespace) -> int:
     if args.json:
         print(json.dumps(summary, indent=2))
     else:
-        r = summary["rheology"]
-        print(f"{len(table)} runs; rheology ({r['convention']}): preferred {r['preferred']}, "
-              f"AIC mu(I) {r['aic_mu_I']}, AIC GSH {r['aic_gsh']}")
+        print(f"{len(table)} runs")
+        print_fits(summary)
+    return 0
+
+
+def print_fits(summary: dict[str, Any], out=sys.stdout) -> None:
+    r = summary.get("rheology")
+    if r:
+        print(f"rheology ({r['convention']}): preferred {r['preferred']}, AIC mu(I) "
+              f"{r['aic_mu_I']}, AIC GSH {r['aic_gsh']}", file=out)
         if r["alpha"] is not None:
             print(f"  small-I exponent alpha = {r['alpha']:.3g} ± {r['alpha_err']:.2g} "
-                  "(GSH 2, mu(I) 1)")
-        for b in summary["bagnold"]:
-            print(f"  phi {b['phi']:g}: T_k ~ v_s^n, n = {b['n']:.3g} ± {b['n_err']:.2g}")
-        print("  tables: " + ", ".join(summary["tables"]))
-        print("  plots: " + ", ".join(summary["plots"]))
+                  "(GSH 2, mu(I) 1)", file=out)
+    for b in summary.get("bagnold", []):
+        print(f"  phi {b['phi']:g}: T_k ~ v_s^n, n = {b['n']:.3g} ± {b['n_err']:.2g}", file=out)
+    print("  tables: " + ", ".join(summary["tables"]), file=out)
+    print("  plots: " + ", ".join(summary["plots"]), file=out)
+
+
+def print_sweep(summary: dict[str, Any], out=sys.stdout) -> None:
+    import pandas as pd
+
+    print(f"sweep {summary['sweep']}: {summary['jobs_total']} jobs, {summary['jobs_run']} run, "
+          f"{summary['jobs_cached']} cached, {summary['jobs_failed']} failed "
+          f"({summary['timing_s']['total']:.1f} s)", file=out)
+    for f in summary["failures"]:
+        print(f"  FAILED {f['path']}: {f['error']}", file=out)
+        for line in (f.get("log_tail") or "").strip().splitlines()[-8:]:
+            print(f"    | {line}", file=out)
+    if summary["table"]:
+        df = pd.read_csv(summary["table"])
+        cols = ["run_id", "phi", "shear_rate", "P", "mu", "mu_s", "I", "T_k"]
+        print("\nsteady shear (mu = tau/P, mu_s = sigma_s/P; SI units):", file=out)
+        print(df[cols].sort_values(["phi", "shear_rate"]).to_string(
+            index=False, float_format=lambda v: f"{v:.4g}"), file=out)
+    fits = summary.get("fits") or {}
+    if fits.get("error"):
+        print(f"\nfits: not run: {fits['error']}", file=out)
+    elif fits:
+        print(file=out)
+        print_fits(fits, out)
+    print(f"\ntables and plots: {summary['report']}", file=out)
+
+
+def cmd_sweep(args: argparse.Namespace) -> int:
+    from .pipeline import load_sweep, run_sweep
+
+    sweep = load_sweep(args.sweep)
+    summary = run_sweep(sweep, runs=args.runs, jobs=args.jobs, np=args.np,
+                        scheduler=args.scheduler, cluster_file=args.cluster, out=args.out,
+                        progress=not args.json and sys.stderr.isatty() or args.progress,
+                        timeout=args.timeout)
+    if args.json:
+        print(json.dumps(summary, indent=2))
+    else:
+        print_sweep(summary)
+    return 1 if summary["jobs_failed"] else 0
+
+
+def cmd_status(args: argparse.Namespace) -> int:
+    from .pipeline import format_states, job_states
+
+    if not Path(args.runs).is_dir():
+        print(f"workbench status: {args.runs}: no such runs directory", file=sys.stderr)
+        return 2
+    rows = job_states(args.runs)
+    print(json.dumps(rows, indent=2) if args.json else format_states(rows))
     return 0
 
 
@@ -182,6 +239,24 @@ def build_parser() -> argparse.ArgumentParser:
     f.add_argument("--out", help="output folder (default fits/)")
     f.add_argument("--json", action="store_true")
     f.set_defaults(func=cmd_fit)
+
+    w = sub.add_parser("sweep", help="run a sweep (what is missing), collect, fit, report")
+    w.add_argument("sweep", help="sweep TOML file, or a bundled sweep (demo, ci)")
+    w.add_argument("--runs", default="runs", help="runs directory (default runs/)")
+    w.add_argument("--out", help="report folder (default RUNS/report-<sweep name>)")
+    w.add_argument("--jobs", type=int, default=None, help="concurrent jobs (default: cores / np)")
+    w.add_argument("--np", type=int, default=1, help="MPI ranks per job")
+    w.add_argument("--scheduler", help="Dask scheduler address, e.g. tcp://HOST:8786")
+    w.add_argument("--cluster", help="dask-jobqueue cluster file (TOML: type, jobs, options)")
+    w.add_argument("--timeout", type=float, default=None, help="wall-clock limit per job (s)")
+    w.add_argument("--json", action="store_true", help="print the summary as JSON")
+    w.add_argument("--progress", action="store_true", help="progress bar even without a tty")
+    w.set_defaults(func=cmd_sweep)
+
+    st = sub.add_parser("status", help="list the jobs of a runs directory by state")
+    st.add_argument("runs", nargs="?", default="runs")
+    st.add_argument("--json", action="store_true")
+    st.set_defaults(func=cmd_status)
 
     ls = sub.add_parser("presets", help="list the bundled scene presets")
     ls.set_defaults(func=cmd_presets)

@@ -7,6 +7,7 @@ True
 
 from __future__ import annotations
 
+import os
 import re
 import sys
 import time
@@ -111,7 +112,7 @@ def run_job(job: Job, profile: Profile | None = None, progress: bool = True,
     total = job.plan.get("total_steps") or job.plan.get("progress_units")
     bar = tqdm(total=total, disable=not progress, file=sys.stderr, leave=False,
                desc=job.scene.name, unit="step" if job.scene.kind != "tapping" else "tap")
-    job.dir.set_state("running")
+    job.dir.set_state("running", pid=os.getpid())
     t0 = time.time()
     progress_line = _progress_parser(job.plan, bar)
 

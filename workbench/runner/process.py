@@ -9,11 +9,13 @@ exit is never ignored. A time-out or a Ctrl-C kills the whole process group with
 
 from __future__ import annotations
 
+import ctypes
 import os
 import queue
 import re
 import signal
 import subprocess
+import sys
 import threading
 import time
 from collections import deque
@@ -35,6 +37,15 @@ class ProcessResult:
     wall_time_s: float
     tail: str
     warnings: list[str]
+
+
+def _die_with_parent() -> None:
+    """In the child before exec (Linux): SIGKILL it if the launching process dies, so a killed
+    sweep or worker leaves no orphaned LIGGGHTS behind."""
+    try:
+        ctypes.CDLL("libc.so.6").prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
+    except OSError:
+        pass
 
 
 def _kill_group(proc: subprocess.Popen) -> None:
@@ -61,7 +72,8 @@ def run_process(cmd: list[str], cwd: Path, on_line: Callable[[str], None] | None
 
     with (cwd / screen_file).open("w", encoding="utf-8", errors="replace") as screen:
         proc = subprocess.Popen(cmd, cwd=cwd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-                                stdin=subprocess.DEVNULL, start_new_session=True)
+                                stdin=subprocess.DEVNULL, start_new_session=True,
+                                preexec_fn=_die_with_parent if sys.platform == "linux" else None)
 
         def pump() -> None:
             assert proc.stdout is not None

@@ -1,0 +1,279 @@
+"""The batch pipeline: sweep expansion and refusal, executors, caching, resume after a kill,
+failure reporting, and a Dask LocalCluster sweep equal to the local-pool one.
+
+The LIGGGHTS tests count launches through a wrapper (``$WORKBENCH_LIGGGHTS``) that logs every
+deck it is asked to run and then execs the real binary; the version line it prints is the real
+one, so the job hashes are those of a plain run.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pandas as pd
+import pytest
+
+from workbench.pipeline import (
+    SweepError,
+    check_slots,
+    format_states,
+    job_states,
+    list_sweeps,
+    load_sweep,
+    run_sweep,
+    sweep_from_mapping,
+)
+from workbench.pipeline.executors import jobqueue_config
+
+TINY = {"protocol.strain": 4.0, "protocol.steady_strain": 1.0, "outputs.frames": 30,
+        "protocol.grow_steps": 4000, "protocol.relax_steps": 1500}
+TINY_SWEEP = f"""
+[sweep]
+name = "tiny"
+
+[[study]]
+base = "ci-shear"
+set = {json.dumps(TINY).replace('": ', '" = ')}
+grid = {{"protocol.volume_fraction" = [0.55, 0.57], "protocol.shear_rate" = [25.0, 50.0]}}
+"""
+
+
+# --- expansion and refusal (no LIGGGHTS) --------------------------------------------------
+
+def test_grid_cases_and_seeds_expand_to_concrete_scenes():
+    sw = sweep_from_mapping({"base": "ci-shear",
+                             "grid": {"protocol.shear_rate": [25, 50],
+                                      "protocol.volume_fraction": [0.55, 0.57]},
+                             "cases": [{}, {"protocol.cessation": True}], "seeds": [1, 2]})
+    assert len(sw.cases) == 2 * 2 * 2 * 2
+    combos = {(c.scene.get("protocol.shear_rate"), c.scene.get("protocol.volume_fraction"),
+               c.scene.get("protocol.cessation"), c.scene.get("numerics.seed"))
+              for c in sw.cases}
+    assert len(combos) == 16
+    # the base's own values stay where the sweep does not override them
+    assert {c.scene.get("contact.friction") for c in sw.cases} == {0.5}
+
+
+def test_bad_grid_is_refused_naming_key_and_value():
+    with pytest.raises(SweepError) as err:
+        sweep_from_mapping({"base": "ci-shear",
+                            "grid": {"protocol.volume_fraction": [0.55, 0.8],
+                                     "protocol.shear_rat": [10]}})
+    text = str(err.value)
+    assert "protocol.shear_rat" in text and "unknown key" in text
+    with pytest.raises(SweepError) as err:
+        sweep_from_mapping({"base": "ci-shear", "grid": {"protocol.volume_fraction": [0.55, 0.8]}})
+    text = str(err.value)
+    assert "protocol.volume_fraction = 0.8" in text and "0 < value < 0.74" in text
+
+
+@pytest.mark.parametrize("raw, needle", [
+    ({"base": "no-such-preset"}, "neither a scene file nor a preset"),
+    ({"base": "ci-shear", "gird": {}}, "study[0].gird"),
+    ({"base": "ci-shear", "grid": {"protocol.shear_rate": 50}}, "non-empty list"),
+    ({"base": "ci-shear", "seeds": [-1]}, "study[0].seeds"),
+    ({"sweep": {"nmae": "x"}, "base": "ci-shear"}, "sweep.nmae"),
+])
+def test_malformed_sweeps_are_refused(raw, needle):
+    with pytest.raises(SweepError) as err:
+        sweep_from_mapping(raw)
+    assert needle in str(err.value)
+
+
+def test_bundled_sweeps_validate():
+    assert {"ci", "demo"} <= set(list_sweeps())
+    for name in list_sweeps():
+        assert load_sweep(name).cases
+
+
+def test_jobs_times_ranks_may_not_oversubscribe():
+    check_slots(2, 1, cores=2)
+    with pytest.raises(ValueError, match="allowed jobs x np <= 2"):
+        check_slots(1, 3, cores=2)
+
+
+def test_cluster_file_is_checked(tmp_path):
+    f = tmp_path / "c.toml"
+    f.write_text('type = "slurm"\njobs = 3\n[options]\ncores = 8\nmemory = "16GB"\n')
+    assert jobqueue_config(f) == ("SLURMCluster", 3, {"cores": 8, "memory": "16GB"})
+    f.write_text('type = "condor"\n')
+    with pytest.raises(ValueError, match="allowed one of"):
+        jobqueue_config(f)
+
+
+def test_status_lists_states_and_spots_interrupted_jobs(tmp_path):
+    import socket
+
+    host = socket.gethostname()
+    for name, st in (("a-1", {"state": "finished"}), ("b-2", {"state": "failed", "error": "boom"}),
+                     ("c-3", {"state": "running", "pid": 2**22 + 12345, "host": host})):
+        (tmp_path / name).mkdir()
+        (tmp_path / name / "status.json").write_text(json.dumps({"host": host, **st}))
+    (tmp_path / "a-1" / "summary.json").write_text("{}")
+    states = {r["job"]: r["state"] for r in job_states(tmp_path)}
+    assert states == {"a-1": "finished", "b-2": "failed", "c-3": "interrupted"}
+    text = format_states(job_states(tmp_path))
+    assert text.splitlines()[0] == "1 failed, 1 finished, 1 interrupted" and "boom" in text
+
+
+# --- real sweeps -------------------------------------------------------------------------
+
+@pytest.fixture(scope="module")
+def wrapper(tmp_path_factory):
+    """A LIGGGHTS wrapper that logs each deck run; decks of scenes named 'failme' fail."""
+    d = tmp_path_factory.mktemp("bin")
+    log = d / "launches.log"
+    script = d / "liggghts"
+    real = shutil.which("liggghts") or "liggghts"
+    script.write_text(f"""#!/bin/sh
+for a in "$@"; do
+  if [ -f "$a" ] && grep -q "scene 'failme'" "$a"; then
+    echo "ERROR: injected failure for the test"; exit 3
+  fi
+done
+case " $* " in *" -in "*) echo "$PWD" >> {log};; esac
+exec {real} "$@"
+""")
+    script.chmod(0o755)
+    return script, log
+
+
+@pytest.fixture
+def use_wrapper(wrapper, monkeypatch):
+    script, log = wrapper
+    monkeypatch.setenv("WORKBENCH_LIGGGHTS", str(script))
+    return log
+
+
+def _launches(log: Path) -> int:
+    return len(log.read_text().splitlines()) if log.exists() else 0
+
+
+def _table(summary) -> pd.DataFrame:
+    return pd.read_csv(summary["table"]).sort_values("run_id").reset_index(drop=True)
+
+
+@pytest.fixture(scope="module")
+def tiny_file(tmp_path_factory):
+    f = tmp_path_factory.mktemp("sweeps") / "tiny.toml"
+    f.write_text(TINY_SWEEP)
+    return f
+
+
+@pytest.fixture(scope="module")
+def reference(tiny_file, tmp_path_factory, wrapper):
+    """The uninterrupted local-pool sweep, run twice: (first summary, second summary,
+    launches during the first, launches during the second)."""
+    script, log = wrapper
+    old = os.environ.get("WORKBENCH_LIGGGHTS")
+    os.environ["WORKBENCH_LIGGGHTS"] = str(script)
+    try:
+        runs = tmp_path_factory.mktemp("ref")
+        n0 = _launches(log)
+        first = run_sweep(load_sweep(tiny_file), runs=runs, jobs=2, progress=False)
+        n1 = _launches(log)
+        second = run_sweep(load_sweep(tiny_file), runs=runs, jobs=2, progress=False)
+        n2 = _launches(log)
+    finally:
+        if old is None:
+            os.environ.pop("WORKBENCH_LIGGGHTS")
+        else:
+            os.environ["WORKBENCH_LIGGGHTS"] = old
+    return first, second, n1 - n0, n2 - n1
+
+
+@pytest.mark.liggghts
+def test_second_run_of_a_sweep_launches_nothing(reference):
+    first, second, launched_first, launched_second = reference
+    assert first["jobs_total"] == 4 and first["jobs_run"] == 4 and first["jobs_failed"] == 0
+    assert launched_first == 4
+    assert second["jobs_cached"] == 4 and second["jobs_run"] == 0 and launched_second == 0
+    pd.testing.assert_frame_equal(_table(first), _table(second))
+    assert Path(first["tables"]["results_parquet"]).exists()
+    assert {"jobs_total", "jobs_run", "jobs_cached", "jobs_failed", "table", "fits"} <= set(first)
+
+
+def _procs_in(folder: Path) -> list[int]:
+    """PIDs whose working directory lies under ``folder``."""
+    pids = []
+    for p in Path("/proc").glob("[0-9]*"):
+        try:
+            if str(Path(os.readlink(p / "cwd"))).startswith(str(folder)):
+                pids.append(int(p.name))
+        except OSError:
+            continue
+    return pids
+
+
+@pytest.mark.liggghts
+def test_killed_sweep_resumes_with_the_same_table(reference, tiny_file, tmp_path, use_wrapper):
+    runs = tmp_path / "runs"
+    cmd = [sys.executable, "-m", "workbench", "sweep", str(tiny_file), "--runs", str(runs),
+           "--jobs", "1", "--json"]
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.time() + 300
+    while time.time() < deadline:
+        if any(r["state"] == "finished" for r in job_states(runs)):
+            break
+        time.sleep(0.2)
+    else:
+        proc.kill()
+        pytest.fail("no job finished within 300 s")
+    proc.send_signal(signal.SIGKILL)  # the machine is lost: no clean-up runs
+    proc.wait()
+    time.sleep(1.0)
+    assert _procs_in(runs) == []  # workers and LIGGGHTS died with the sweep
+    finished_before = sum(r["state"] == "finished" for r in job_states(runs))
+    assert 1 <= finished_before < 4
+
+    resumed = run_sweep(load_sweep(tiny_file), runs=runs, jobs=2, progress=False)
+    assert resumed["jobs_cached"] == finished_before
+    assert resumed["jobs_run"] == 4 - finished_before and resumed["jobs_failed"] == 0
+    # deterministic serial LIGGGHTS: the resumed table equals the uninterrupted one exactly
+    pd.testing.assert_frame_equal(_table(resumed), _table(reference[0]))
+
+
+@pytest.mark.liggghts
+def test_failed_job_is_reported_and_the_others_finish(tmp_path, use_wrapper):
+    f = tmp_path / "fail.toml"
+    f.write_text(f"""
+base = "ci-shear"
+set = {json.dumps(TINY).replace('": ', '" = ')}
+cases = [{{}}, {{"scene.name" = "failme"}}]
+""")
+    from workbench.cli import main
+
+    rc = main(["sweep", str(f), "--runs", str(tmp_path / "runs"), "--jobs", "2"])
+    assert rc == 1
+    summary = json.loads((tmp_path / "runs" / "report-fail" / "sweep.json").read_text())
+    assert summary["jobs_failed"] == 1 and summary["jobs_run"] == 1
+    failure = summary["failures"][0]
+    assert "failme" in failure["path"] and "injected failure" in failure["log_tail"]
+    states = {r["job"].split("-")[0]: r["state"] for r in job_states(tmp_path / "runs")}
+    assert states == {"ci": "finished", "failme": "failed"}
+
+
+@pytest.mark.liggghts
+def test_dask_localcluster_sweep_equals_the_local_pool(reference, tiny_file, tmp_path,
+                                                       use_wrapper):
+    distributed = pytest.importorskip("distributed")
+    from workbench.pipeline import DaskExecutor
+
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                  host="127.0.0.1", dashboard_address=None) as cluster:
+        ex = DaskExecutor(cluster.scheduler_address)
+        try:
+            assert ex.jobs == 2
+            summary = run_sweep(load_sweep(tiny_file), runs=tmp_path / "runs", executor=ex,
+                                progress=False)
+        finally:
+            ex.close()
+    assert summary["jobs_run"] == 4 and summary["jobs_failed"] == 0
+    pd.testing.assert_frame_equal(_table(summary), _table(reference[0]))

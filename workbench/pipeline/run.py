@@ -1,0 +1,124 @@
+"""Sweep -> jobs -> (run what is missing) -> collect -> fit -> report.
+
+Each expanded scene is rendered and hashed into its job directory ``RUNS/<name>-<hash12>``
+(the same directory ``workbench run`` uses, so a sweep reuses single runs and the reverse).
+Finished jobs are never run again; a job left ``running`` or ``failed`` by a killed sweep runs
+again (a shear job resumes from its prepared packing). A failed job does not stop the sweep:
+the end summary lists it with its log tail. The tables, fits and ``sweep.json`` go to
+``RUNS/report-<sweep name>/`` unless ``out`` is given.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+from collections import Counter
+from pathlib import Path
+from typing import Any
+
+from tqdm import tqdm
+
+from workbench.runner import plan_job
+from workbench.runner.jobdir import atomic_write_json
+
+from .collect import collect
+from .executors import make_executor
+from .sweep import Sweep
+from .worker import execute_job
+
+
+def plan_sweep(sweep: Sweep, runs: Path) -> list[dict[str, Any]]:
+    """One entry per distinct job: ``{"job", "case", "state"}`` (``cached`` when finished)."""
+    entries: dict[str, dict[str, Any]] = {}
+    for case in sweep.cases:
+        job = plan_job(case.scene, root=runs)
+        if job.dir.digest in entries:
+            continue  # two cases that expand to the same scene are one job
+        state = "cached" if job.dir.is_finished() else "pending"
+        entries[job.dir.digest] = {"job": job, "case": case, "state": state}
+    return list(entries.values())
+
+
+def run_sweep(sweep: Sweep, runs: str | Path = "runs", jobs: int | None = None, np: int = 1,
+              scheduler: Any = None, cluster_file: str | Path | None = None,
+              out: str | Path | None = None, progress: bool = True,
+              timeout: float | None = None, fit: bool = True,
+              executor: Any = None) -> dict[str, Any]:
+    """Run the missing jobs of ``sweep``, then collect, fit and report; return the summary."""
+    t_start = time.time()
+    runs = Path(runs).resolve()
+    runs.mkdir(parents=True, exist_ok=True)
+    out = Path(out) if out is not None else runs / f"report-{sweep.name}"
+    entries = plan_sweep(sweep, runs)
+    pending = [e for e in entries if e["state"] == "pending"]
+    counts = Counter(e["state"] for e in entries)
+    records: list[dict[str, Any]] = []
+    t_plan = time.time() - t_start
+    if pending:
+        own = executor is None
+        executor = executor or make_executor(jobs, np, scheduler, cluster_file)
+        specs = [{"scene": e["case"].scene, "path": str(e["job"].path), "np": np,
+                  "timeout": timeout} for e in pending]
+        bar = tqdm(total=len(pending), disable=not progress, file=sys.stderr,
+                   desc=f"sweep {sweep.name}", unit="job")
+        bar.set_postfix(cached=counts["cached"], refresh=False)
+        by_path = {str(e["job"].path): e for e in pending}
+        try:
+            for rec in executor.map_unordered(execute_job, specs):
+                by_path[rec["path"]]["state"] = rec["state"]
+                records.append(rec)
+                done = Counter(r["state"] for r in records)
+                bar.set_postfix(cached=counts["cached"], finished=done["finished"],
+                                failed=done["failed"] + done["busy"],
+                                running=len(pending) - len(records), refresh=False)
+                bar.update(1)
+        finally:
+            bar.close()
+            if own:
+                executor.close()
+    states = Counter(e["state"] for e in entries)
+    dem_seconds = sum(r.get("summary", {}).get("wall_time_s", 0.0) for r in records
+                      if r["state"] == "finished")
+    job_seconds = sum(r.get("seconds", 0.0) for r in records)
+
+    t_collect = time.time()
+    finished_dirs = [e["job"].path for e in entries if e["state"] in ("cached", "finished")]
+    tables = collect(finished_dirs, out)
+    fits: dict[str, Any] | None = None
+    if fit:
+        fits = fit_tables(tables, out / "fits")
+    failures = [{"path": r["path"], "error": r.get("error"), "log_tail": r.get("log_tail", "")}
+                for r in records if r["state"] in ("failed", "busy")]
+    summary = {
+        "sweep": sweep.name, "source": sweep.source, "runs": str(runs), "report": str(out),
+        "jobs_total": len(entries), "jobs_run": states["finished"],
+        "jobs_cached": states["cached"], "jobs_failed": states["failed"] + states["busy"],
+        "failures": failures, "table": tables["results"], "tables": tables, "fits": fits,
+        "jobs": [{"path": str(e["job"].path), "case": e["case"].label(), "state": e["state"]}
+                 for e in entries],
+        "timing_s": {"total": time.time() - t_start, "plan": t_plan,
+                     "jobs_wall": job_seconds, "liggghts": dem_seconds,
+                     "collect_and_fit": time.time() - t_collect},
+    }
+    atomic_write_json(out / "sweep.json", summary)
+    return summary
+
+
+def fit_tables(tables: dict[str, str | None], out: Path) -> dict[str, Any]:
+    """Run the fits on the collected tables; a fit that cannot run is reported, not raised."""
+    import pandas as pd
+
+    from comparisons import report
+    from comparisons.columns import TableError, load
+    from comparisons.fitting import FitError
+
+    extra = {k: pd.read_csv(tables[k]) for k in ("tapping", "cessation", "transients")
+             if tables.get(k)}
+    if not tables.get("results"):
+        if not extra:
+            return {"error": "no finished runs to fit"}
+        return report.run_fits(None, out, **extra)
+    try:
+        return report.run_fits(load(tables["results"]), out, **extra)
+    except (TableError, FitError, ValueError) as exc:
+        return {"error": f"{type(exc).__name__}: {exc}"}

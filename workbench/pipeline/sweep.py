@@ -1,0 +1,189 @@
+"""Sweep files: a base scene plus a grid and/or explicit lists of overrides, and seeds.
+
+A sweep file (TOML) holds one study at the top level, or several ``[[study]]`` tables::
+
+    [sweep]
+    name = "rates"                      # names the report folder
+    description = "phi x rate grid"
+
+    [[study]]
+    base = "ci-shear"                   # a preset name or a scene file (relative to the sweep)
+    set = {"protocol.strain" = 6.0}     # overrides applied to every case
+    grid = {"protocol.shear_rate" = [25.0, 50.0], "protocol.volume_fraction" = [0.55, 0.58]}
+    cases = [{"protocol.cessation" = true}]   # explicit override sets (after the grid)
+    seeds = [1, 2]                      # replicas: numerics.seed
+
+Keys are the dotted keys of ``workbench run --set``. A study expands to the Cartesian product
+of its grid, times each of its cases (or one empty case), times its seeds. Every expanded
+scene is validated before anything runs; all problems are reported at once, each naming the
+study, the case and the key.
+
+>>> sw = sweep_from_mapping({"base": "ci-shear", "grid": {"protocol.shear_rate": [25, 50]},
+...                          "seeds": [1, 2]})
+>>> [(c.overrides["protocol.shear_rate"], c.scene.get("numerics.seed")) for c in sw.cases]
+[(25, 1), (25, 2), (50, 1), (50, 2)]
+"""
+
+from __future__ import annotations
+
+import itertools
+import tomllib
+from dataclasses import dataclass, field
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+from workbench.scenes import Scene, SceneError
+from workbench.scenes.load import apply_overrides, read_raw, scene_from_mapping
+from workbench.scenes.validate import Problem
+
+SWEEP_KEYS = {"name", "description"}
+STUDY_KEYS = {"base", "label", "set", "grid", "cases", "seeds"}
+SWEEP_PACKAGE = "workbench.pipeline"
+
+
+class SweepError(SceneError):
+    """A sweep file was refused; ``problems`` names every offending key and value."""
+
+
+@dataclass(frozen=True)
+class Case:
+    """One expanded scene of a sweep."""
+
+    study: str
+    overrides: dict[str, Any]
+    scene: Scene
+
+    def label(self) -> str:
+        parts = [f"{k}={v}" for k, v in self.overrides.items()]
+        return f"{self.study}[{', '.join(parts)}]" if parts else self.study
+
+
+@dataclass
+class Sweep:
+    name: str
+    description: str
+    source: str
+    cases: list[Case] = field(default_factory=list)
+
+
+def list_sweeps() -> list[str]:
+    """The bundled sweeps (usable wherever a sweep file is)."""
+    folder = resources.files(SWEEP_PACKAGE) / "sweeps"
+    return sorted(p.name[:-5] for p in folder.iterdir() if p.name.endswith(".toml"))
+
+
+def _read(path_or_name: str | Path) -> tuple[dict[str, Any], str, Path | None]:
+    path = Path(path_or_name)
+    if path.suffix == ".toml" or path.exists():
+        if not path.is_file():
+            raise SweepError([Problem(str(path), None, "no such sweep file")], str(path))
+        text, source, folder = path.read_text(), str(path), path.parent
+    elif str(path_or_name) in list_sweeps():
+        text = (resources.files(SWEEP_PACKAGE) / "sweeps" / f"{path_or_name}.toml").read_text()
+        source, folder = f"sweep {path_or_name}", None
+    else:
+        raise SweepError([Problem(str(path_or_name), None, "neither a sweep file nor a bundled "
+                                  "sweep; bundled: " + ", ".join(list_sweeps()))],
+                         str(path_or_name))
+    try:
+        return tomllib.loads(text), source, folder
+    except tomllib.TOMLDecodeError as exc:
+        raise SweepError([Problem(source, None, f"not valid TOML: {exc}")], source) from exc
+
+
+def load_sweep(path_or_name: str | Path) -> Sweep:
+    """Read, expand and validate a sweep file or a bundled sweep (``demo``, ``ci``)."""
+    raw, source, folder = _read(path_or_name)
+    return sweep_from_mapping(raw, source, folder)
+
+
+def _check_overrides(table: Any, where: str, problems: list[Problem], listed: bool = False
+                     ) -> dict[str, Any]:
+    if not isinstance(table, dict):
+        problems.append(Problem(where, table, "must be a table of dotted keys"))
+        return {}
+    for key, value in table.items():
+        if key.count(".") != 1:
+            problems.append(Problem(f"{where}.{key}", value, "keys are section.name, e.g. "
+                                    "protocol.shear_rate (quote them in TOML)"))
+        if listed and (not isinstance(value, list) or not value):
+            problems.append(Problem(f"{where}.{key}", value, "a grid axis must be a non-empty "
+                                    "list of values"))
+    return table
+
+
+def sweep_from_mapping(raw: dict[str, Any], source: str = "sweep",
+                       folder: Path | None = None) -> Sweep:
+    """Expand a parsed sweep mapping; raise :class:`SweepError` listing every problem."""
+    problems: list[Problem] = []
+    head = raw.get("sweep", {})
+    for key in head:
+        if key not in SWEEP_KEYS:
+            problems.append(Problem(f"sweep.{key}", head[key], "unknown key; allowed: "
+                                    + ", ".join(sorted(SWEEP_KEYS))))
+    studies = raw.get("study")
+    top = {k: v for k, v in raw.items() if k not in ("sweep", "study")}
+    if studies is None:
+        studies = [top]
+    elif top:
+        problems.append(Problem(", ".join(top), None, "put these keys inside a [[study]] table "
+                                "(or drop [[study]] for a single study)"))
+    if not isinstance(studies, list) or not studies:
+        raise SweepError([Problem("study", studies, "needs at least one study")], source)
+
+    sweep = Sweep(head.get("name", Path(source.split()[-1]).stem), head.get("description", ""),
+                  source)
+    for i, study in enumerate(studies):
+        where = f"study[{i}]"
+        unknown = [k for k in study if k not in STUDY_KEYS]
+        for key in unknown:
+            problems.append(Problem(f"{where}.{key}", study[key], "unknown key; allowed: "
+                                    + ", ".join(sorted(STUDY_KEYS))))
+        if "base" not in study:
+            problems.append(Problem(f"{where}.base", None, "missing; a preset name or a scene "
+                                    "file"))
+            continue
+        base = study["base"]
+        if folder is not None and (folder / base).is_file():
+            base = folder / base
+        try:
+            base_raw, base_source = read_raw(base)
+        except SceneError as exc:
+            problems.extend(Problem(f"{where}.base", p.value, p.message) for p in exc.problems)
+            continue
+        label = study.get("label", Path(str(study["base"])).stem)
+        fixed = _check_overrides(study.get("set", {}), f"{where}.set", problems)
+        grid = _check_overrides(study.get("grid", {}), f"{where}.grid", problems, listed=True)
+        cases = study.get("cases", [{}]) or [{}]
+        if not isinstance(cases, list):
+            problems.append(Problem(f"{where}.cases", cases, "must be a list of tables"))
+            cases = [{}]
+        cases = [_check_overrides(c, f"{where}.cases[{j}]", problems)
+                 for j, c in enumerate(cases)]
+        seeds = study.get("seeds", [None])
+        if not isinstance(seeds, list) or not seeds or not all(
+                s is None or (isinstance(s, int) and s >= 0) for s in seeds):
+            problems.append(Problem(f"{where}.seeds", seeds, "a non-empty list of integers "
+                                    ">= 0"))
+            seeds = [None]
+        if problems:
+            continue
+        axes = list(grid)
+        for point in itertools.product(*(grid[a] for a in axes)):
+            for case in cases:
+                for seed in seeds:
+                    over = {**fixed, **dict(zip(axes, point, strict=True)), **case}
+                    if seed is not None:
+                        over["numerics.seed"] = seed
+                    try:
+                        scene = scene_from_mapping(apply_overrides(base_raw, over), base_source)
+                    except SceneError as exc:
+                        shown = ", ".join(f"{k}={v!r}" for k, v in over.items())
+                        problems.extend(Problem(p.key, p.value, f"{p.message} (in {where} "
+                                                f"{label}: {shown})") for p in exc.problems)
+                        continue
+                    sweep.cases.append(Case(label, over, scene))
+    if problems:
+        raise SweepError(problems, source)
+    return sweep

@@ -1,0 +1,62 @@
+"""What an executor runs for one job: a picklable top-level function that never raises.
+
+The job is passed as plain data (the validated scene mapping, the job directory, the number of
+MPI ranks), so it travels to a process-pool worker or a Dask worker alike; the result is a
+plain record. A job directory is locked (``flock`` on ``.lock``) while it runs, so two sweeps
+sharing a runs directory never run the same job at once; the second reports it as ``busy``.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import fcntl
+import os
+import signal
+import time
+from pathlib import Path
+from typing import Any
+
+
+def die_with_parent() -> None:
+    """Linux: deliver SIGKILL to this process when its parent dies (a killed sweep must not
+    leave orphaned workers running LIGGGHTS)."""
+    try:
+        libc = ctypes.CDLL("libc.so.6", use_errno=True)
+        libc.prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
+    except OSError:
+        pass
+    os.environ.setdefault("OMP_NUM_THREADS", "1")
+
+
+def execute_job(spec: dict[str, Any]) -> dict[str, Any]:
+    """Run one job described by ``spec`` = ``{"scene", "path", "np", "timeout"}`` (``scene`` a
+    validated :class:`~workbench.scenes.Scene`).
+
+    Returns ``{"path", "hash", "state", "summary" | "error" + "log_tail", "seconds"}`` with
+    ``state`` one of finished, cached, failed, busy.
+    """
+    from workbench.runner import plan_job, profile_for, run_job
+
+    t0 = time.time()
+    path = Path(spec["path"])
+    record: dict[str, Any] = {"path": str(path), "state": "failed"}
+    try:
+        job = plan_job(spec["scene"], out=path)
+        record["hash"] = job.dir.digest
+        path.mkdir(parents=True, exist_ok=True)
+        with open(path / ".lock", "w") as lock:
+            try:
+                fcntl.flock(lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            except BlockingIOError:
+                record.update(state="busy", error="another process is running this job")
+                return record
+            summary = run_job(job, profile_for(spec.get("np", 1)), progress=False,
+                              timeout=spec.get("timeout"))
+        record.update(state="cached" if summary.get("cached") else "finished", summary=summary)
+    except BaseException as exc:  # a failed job must not stop the sweep
+        if isinstance(exc, KeyboardInterrupt):
+            raise
+        record.update(error=f"{type(exc).__name__}: {exc}"[:2000],
+                      log_tail=getattr(exc, "log_tail", "")[-3000:])
+    record["seconds"] = time.time() - t0
+    return record
