@@ -48,6 +48,10 @@ def check(df: pd.DataFrame) -> pd.DataFrame:
         raise TableError(f"results table lacks column(s) {missing}; see "
                          "comparisons/columns.py for the names and units")
     out = df.copy()
+    if "mu_s" not in out:  # sigma_s / P; error as if P and sigma_s were independent
+        out["mu_s"] = out["sigma_s"] / out["P"]
+        out["mu_s_err"] = out["mu_s"] * np.hypot(out["sigma_s_err"] / out["sigma_s"],
+                                                 out["P_err"] / out["P"])
     if "v_s" not in out:
         out["v_s"] = out["shear_rate"] / np.sqrt(2.0)
         out["v_s_err"] = out["shear_rate_err"] / np.sqrt(2.0)

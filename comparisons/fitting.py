@@ -3,7 +3,10 @@ covariance, information criteria, and a stored report for every fit.
 
 ``fit`` uses ``scipy.optimize.least_squares`` (trust-region reflective, bounds) on the
 residuals ``(y - model(x, *p)) / yerr``. The covariance is ``(J^T J)^-1``, scaled by the
-reduced chi-square when the errors are only relative (``absolute_sigma=False``). A fit that
+reduced chi-square when the errors are only relative (``absolute_sigma=False``), or by
+``max(1, chi2_red)`` with ``absolute_sigma="conservative"``: the given errors are trusted unless
+the scatter shows they are too small (with few points, always scaling would make the errors
+themselves noisy and under-cover: 3 degrees of freedom give ~86 % at 2 sigma). A fit that
 does not converge, has fewer points than parameters or a singular covariance raises
 :class:`FitError` instead of returning NaN.
 
@@ -54,7 +57,8 @@ class FitResult:
 
 def fit(model: Callable, x, y, yerr, p0: Sequence[float], names: Sequence[str],
         bounds: tuple[Sequence[float], Sequence[float]] | None = None,
-        absolute_sigma: bool = True, label: str | None = None) -> FitResult:
+        absolute_sigma: bool | str = True, label: str | None = None,
+        max_nfev: int = 20000) -> FitResult:
     """Fit ``model(x, *p)`` to ``y +- yerr``; see the module docstring."""
     x = np.asarray(x, dtype=float)
     y = np.asarray(y, dtype=float)
@@ -75,7 +79,7 @@ def fit(model: Callable, x, y, yerr, p0: Sequence[float], names: Sequence[str],
         return (y - model(x, *p)) / yerr
 
     sol = least_squares(residuals, np.asarray(p0, dtype=float), bounds=(lo, hi),
-                        method="trf", x_scale="jac", max_nfev=20000)
+                        method="trf", x_scale="jac", max_nfev=max_nfev)
     if not sol.success:
         raise FitError(f"{label or 'fit'}: did not converge ({sol.message})")
     chi2 = float(np.sum(sol.fun**2))
@@ -85,7 +89,9 @@ def fit(model: Callable, x, y, yerr, p0: Sequence[float], names: Sequence[str],
         cov = np.linalg.inv(jac.T @ jac)
     except np.linalg.LinAlgError as exc:
         raise FitError(f"{label or 'fit'}: singular covariance") from exc
-    if not absolute_sigma:
+    if absolute_sigma == "conservative":
+        cov = cov * max(1.0, chi2 / dof)
+    elif not absolute_sigma:
         cov = cov * chi2 / dof
     err = np.sqrt(np.diag(cov))
     if not np.all(np.isfinite(err)):

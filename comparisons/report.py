@@ -1,5 +1,19 @@
-"""Run the fits on a results table and write tables (CSV, Markdown, LaTeX), the stored fit
-reports (JSON) and plots (PNG)."""
+"""Run every fit the tables allow and write the fit tables (CSV, Markdown, LaTeX), the stored
+fit reports (JSON), the plots (PNG) and ``fits.json``.
+
+Tables (each row: value and standard error per parameter, ``n_points``, ``chi2_red``, AIC,
+BIC; failed fits keep their row with the error):
+
+* ``fits``: rheology across runs (``mu = tau/P`` against I: mu(I) and GSH in I; the small-I
+  exponent; ``mu_s = sigma_s/P`` against I_hat) and per phi (Bagnold ``T_k ~ v_s^n``, eq. 27
+  for P and sigma_s against free power laws);
+* ``mu_per_phi``: mu1, mu2 per phi (``sigma_s/P`` convention) and the density-independence
+  test;
+* ``cooling``: the cessation exponent m per run (GSH / Haff: 2);
+* ``kinetic_pressure``: ``P / P_KT`` per run;
+* ``compaction``: inverse-log and GSH compaction per Gamma;
+* ``transients``: eq. 3b-6 per quasi-static run (lambda f, lambda1 f, Delta_c, u_c).
+"""
 
 from __future__ import annotations
 
@@ -7,129 +21,145 @@ import json
 from pathlib import Path
 from typing import Any
 
-import numpy as np
 import pandas as pd
 
+from . import plots
+from .compaction import fit_tapping
+from .cooling import fit_cessation
 from .fitting import FitResult
-from .rheology import fit_mu, fit_per_phi, phi_groups
+from .kinetic import pressure_ratio
+from .rheology import density_independence, fit_mu, fit_mu_hat, fit_per_phi, phi_groups
+from .tables import write_table
+from .transients import fit_transients
 
 
-def _cell(v: Any) -> str:
-    if isinstance(v, float):
-        return "" if np.isnan(v) else f"{v:.4g}"
-    return str(v)
+def _row(r: FitResult | Exception, reports: dict[str, Any], **fixed: Any) -> dict[str, Any]:
+    if isinstance(r, FitResult):
+        reports[r.model] = r.report
+        return {**fixed, **r.row()}
+    return {**fixed, "error": str(r)}
 
 
-def _table(rows: list[dict[str, Any]], out: Path, name: str) -> list[str]:
-    """CSV, Markdown and LaTeX versions of the same fit table (no extra dependencies)."""
-    df = pd.DataFrame(rows)
-    paths = [out / f"{name}.csv", out / f"{name}.md", out / f"{name}.tex"]
-    df.to_csv(paths[0], index=False)
-    cols = list(df.columns)
-    body = [[_cell(v) for v in row] for row in df.itertuples(index=False)]
-    md = ["| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
-    md += ["| " + " | ".join(r) + " |" for r in body]
-    paths[1].write_text("\n".join(md) + "\n")
-
-    def tex(text: str) -> str:
-        return text.replace("_", r"\_").replace("%", r"\%")
-
-    lines = [r"\begin{tabular}{" + "l" * len(cols) + "}", r"\hline",
-             " & ".join(tex(c) for c in cols) + r" \\", r"\hline"]
-    lines += [" & ".join(tex(c) for c in r) + r" \\" for r in body]
-    lines += [r"\hline", r"\end{tabular}"]
-    paths[2].write_text("\n".join(lines) + "\n")
-    return [str(p) for p in paths]
+def _value(r: Any, name: str, err: bool = False) -> float | None:
+    if not isinstance(r, FitResult):
+        return None
+    return (r.errors if err else r.params)[name]
 
 
-def _plots(df: pd.DataFrame, mu: dict[str, Any], per_phi, out: Path) -> list[str]:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    from .models import gsh_mu_of_I, mu_of_I
-
-    paths: list[Path] = []
-
-    def finish(fig, ax, name: str) -> None:
-        ax.legend()
-        fig.tight_layout()
-        paths.append(out / name)
-        fig.savefig(paths[-1], dpi=110)
-        plt.close(fig)
-
-    fig, ax = plt.subplots(figsize=(5.5, 4))
-    ax.errorbar(df["I"], df["mu"], yerr=df["mu_err"], xerr=df["I_err"], fmt="o", ms=4,
-                label="DEM")
-    grid = np.logspace(np.log10(df["I"].min() * 0.5), np.log10(df["I"].max() * 1.5), 200)
-    for name, model in (("mu_I", mu_of_I), ("gsh", gsh_mu_of_I)):
-        r = mu["fits"].get(name)
-        if isinstance(r, FitResult):
-            ax.plot(grid, model(grid, *r.params.values()), label=f"{name} (AIC {r.aic:.1f})")
-    ax.set_xscale("log")
-    ax.set_xlabel("I")
-    ax.set_ylabel("mu = tau / P")
-    finish(fig, ax, "mu_vs_I.png")
-
-    fig, ax = plt.subplots(figsize=(5.5, 4))
-    for phi, g in phi_groups(df):
-        ax.errorbar(g["v_s"], g["T_k"], yerr=g["T_k_err"], fmt="o", ms=4, label=f"phi {phi:g}")
-    v = np.array([df["v_s"].min(), df["v_s"].max()])
-    ax.plot(v, df["T_k"].median() * (v / df["v_s"].median()) ** 2, "k--", label="slope 2")
-    ax.set_xscale("log")
-    ax.set_yscale("log")
-    ax.set_xlabel("v_s (1/s)")
-    ax.set_ylabel("T_k (m^2/s^2)")
-    finish(fig, ax, "T_k_vs_v_s.png")
-    return [str(p) for p in paths]
-
-
-def run_fits(df: pd.DataFrame, out: str | Path) -> dict[str, Any]:
-    """All available fits; returns the JSON summary (see ``workbench fit``)."""
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
-    df.to_csv(out / "results.csv", index=False)
+def _rheology(df: pd.DataFrame, out: Path, reports: dict, summary: dict) -> list[str]:
     mu = fit_mu(df)
     per_phi = fit_per_phi(df)
-    rows, reports = [], {}
-    for name, r in list(mu["fits"].items()) + [("small_I_power", mu["alpha_fit"])]:
-        if isinstance(r, FitResult):
-            rows.append({"fit": name, "convention": "mu = tau/P", **r.row()})
-            reports[name] = r.report
-        else:
-            rows.append({"fit": name, "error": str(r)})
+    mu_hat = fit_mu_hat(df, per_phi)
+    rows = [_row(r, reports, fit=name, convention="mu = tau/P") for name, r in
+            list(mu["fits"].items()) + [("small_I_power", mu["alpha_fit"])]]
+    rows.append(_row(mu_hat, reports, fit="gsh_mu_of_Ihat", convention="mu_s = sigma_s/P"))
     for row in per_phi:
-        for part in ("bagnold", "pressure"):
-            r = row[part]
-            if isinstance(r, FitResult):
-                rows.append({"fit": r.model, "phi": row["phi"], **r.row()})
-                reports[r.model] = r.report
-            else:
-                rows.append({"fit": part, "phi": row["phi"], "error": str(r)})
-    tables = _table(rows, out, "fits")
-    (out / "fit_reports.json").write_text(json.dumps(reports, indent=2, default=str) + "\n")
-    plots = _plots(df, mu, per_phi, out)
-    a = mu["alpha_fit"]
-    m = mu["fits"].get("mu_I")
-    summary = {
-        "rheology": {
-            "convention": "mu = tau/P",
-            "preferred": mu.get("preferred"),
-            "alpha": a.params["alpha"] if isinstance(a, FitResult) else None,
-            "alpha_err": a.errors["alpha"] if isinstance(a, FitResult) else None,
-            "mu1": m.params["mu1"] if isinstance(m, FitResult) else None,
-            "mu2": m.params["mu2"] if isinstance(m, FitResult) else None,
-            "I0": m.params["I0"] if isinstance(m, FitResult) else None,
-            "aic_gsh": mu.get("aic_gsh"), "aic_mu_I": mu.get("aic_mu_I"),
-            # parameters that ended on a bound are not determined by the data
-            "mu_I_at_bound": m.report["at_bound"] if isinstance(m, FitResult) else None,
-            "n_runs": int(len(df)),
-        },
-        "bagnold": [{"phi": row["phi"], "n": row["bagnold"].params["n"],
-                     "n_err": row["bagnold"].errors["n"]}
-                    for row in per_phi if isinstance(row["bagnold"], FitResult)],
-        "tables": tables + [str(out / "fit_reports.json")], "plots": plots,
+        for part in ("bagnold", "pressure", "pressure_power", "shear", "shear_power"):
+            rows.append(_row(row[part], reports, fit=part, phi=row["phi"],
+                             convention="sigma_s = |sigma*|" if "shear" in part else ""))
+    tables = write_table(rows, out, "fits")
+    mu_rows = [{"phi": r["phi"], "n_runs": r["n_runs"], "mu1": r.get("mu1"),
+                "mu1_err": r.get("mu1_err"), "mu2": r.get("mu2"), "mu2_err": r.get("mu2_err"),
+                "convention": "mu_s = sigma_s/P"} for r in per_phi]
+    independence = [density_independence(per_phi, q) for q in ("mu1", "mu2")]
+    if mu_rows:
+        tables += write_table(mu_rows + [{"phi": "all", **d} for d in independence], out,
+                              "mu_per_phi")
+    kin = pressure_ratio(df)
+    tables += write_table(kin.to_dict("records"), out, "kinetic_pressure")
+    a, m = mu["alpha_fit"], mu["fits"].get("mu_I")
+    summary["rheology"] = {
+        "convention": "mu = tau/P",
+        "preferred": mu.get("preferred"),
+        "alpha": _value(a, "alpha"), "alpha_err": _value(a, "alpha", True),
+        "mu1": _value(m, "mu1"), "mu2": _value(m, "mu2"), "I0": _value(m, "I0"),
+        "aic_gsh": mu.get("aic_gsh"), "aic_mu_I": mu.get("aic_mu_I"),
+        # parameters that ended on a bound are not determined by the data
+        "mu_I_at_bound": m.report["at_bound"] if isinstance(m, FitResult) else None,
+        "n_runs": int(len(df)),
+        "mu_hat": {"convention": "mu_s = sigma_s/P", "mu1": _value(mu_hat, "mu1"),
+                   "mu1_err": _value(mu_hat, "mu1", True), "mu2": _value(mu_hat, "mu2"),
+                   "mu2_err": _value(mu_hat, "mu2", True)},
+        "density_independence": independence,
     }
-    (out / "fits.json").write_text(json.dumps(summary, indent=2) + "\n")
+    summary["bagnold"] = [{"phi": row["phi"], "n": row["bagnold"].params["n"],
+                           "n_err": row["bagnold"].errors["n"]}
+                          for row in per_phi if isinstance(row["bagnold"], FitResult)]
+    summary["kinetic_pressure"] = [
+        {"run_id": r["run_id"], "phi": r["phi"], "I": r["I"], "ratio": r["ratio"],
+         "ratio_err": r["ratio_err"]} for r in kin.to_dict("records")]
+    key = df["phi_target"].fillna(df["phi"]).round(2)
+    sel = df[key.isin([r["phi"] for r in per_phi if isinstance(r["pressure"], FitResult)])]
+    return tables + [p for p in (plots.mu_vs_I(df, mu, out), plots.mu_vs_Ihat(mu_hat, sel, out),
+                                 plots.stress_vs_vs2(df, per_phi, out), plots.tk_vs_vs(df, out))
+                     if p]
+
+
+def _cooling(ces: pd.DataFrame, out: Path, reports: dict, summary: dict) -> list[str]:
+    rows = fit_cessation(ces)
+    table = [_row(r["fit"], reports, run_id=r["run_id"], phi=r["phi"],
+                  shear_rate=r["shear_rate"], z_m_vs_2=r.get("z_m_vs_2")) for r in rows]
+    summary["cooling"] = [{"run_id": r["run_id"], "phi": r["phi"], "m": r.get("m"),
+                           "m_err": r.get("m_err"), "z_m_vs_2": r.get("z_m_vs_2")} for r in rows]
+    return write_table(table, out, "cooling") + [p for p in [plots.cooling(ces, rows, out)] if p]
+
+
+def _compaction(taps: pd.DataFrame, out: Path, reports: dict, summary: dict) -> list[str]:
+    rows = fit_tapping(taps)
+    table = []
+    for r in rows:
+        for law in ("inverse_log", "gsh"):
+            table.append(_row(r[law], reports, gamma=r["gamma"], law=law,
+                              phi_error=r["phi_error"], preferred=r["preferred"]))
+    summary["compaction"] = [{"gamma": r["gamma"], "preferred": r["preferred"],
+                              "delta_aic": r.get("delta"), "phi_initial": r["phi_initial"],
+                              "phi_final": r["phi_final"],
+                              "aic_inverse_log": r.get("aic_inverse_log"),
+                              "aic_gsh": r.get("aic_gsh")} for r in rows]
+    return write_table(table, out, "compaction") + \
+        [p for p in [plots.compaction(taps, rows, out)] if p]
+
+
+def _transients(tr: pd.DataFrame, df: pd.DataFrame | None, out: Path, reports: dict,
+                summary: dict) -> list[str]:
+    rows = fit_transients(tr, df)
+    if not rows:
+        return []
+    table = [_row(r["fit"], reports, run_id=r["run_id"], phi=r["phi"],
+                  shear_rate=r["shear_rate"]) for r in rows]
+    summary["transients"] = [
+        {"run_id": r["run_id"], "phi": r["phi"],
+         **{k: _value(r["fit"], k) for k in ("lambda_f", "lambda1_f", "Delta_c", "u_c")},
+         **{f"{k}_err": _value(r["fit"], k, True) for k in ("lambda_f", "lambda1_f")}}
+        for r in rows]
+    return write_table(table, out, "transients") + \
+        [p for p in [plots.transients(tr, rows, out)] if p]
+
+
+def run_fits(df: pd.DataFrame | None, out: str | Path, tapping: pd.DataFrame | None = None,
+             cessation: pd.DataFrame | None = None, transients: pd.DataFrame | None = None
+             ) -> dict[str, Any]:
+    """All fits the given tables allow; returns the JSON summary (see ``workbench fit``)."""
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    reports: dict[str, Any] = {}
+    summary: dict[str, Any] = {"rheology": None, "bagnold": []}
+    files: list[str] = []
+    if df is not None:
+        df.to_csv(out / "results.csv", index=False)
+        files += _rheology(df, out, reports, summary)
+    if cessation is not None:
+        files += _cooling(cessation, out, reports, summary)
+    if tapping is not None:
+        files += _compaction(tapping, out, reports, summary)
+    if transients is not None:
+        files += _transients(transients, df, out, reports, summary)
+    (out / "fit_reports.json").write_text(json.dumps(reports, indent=2, default=str) + "\n")
+    summary["tables"] = [f for f in files if not f.endswith(".png")] + \
+        [str(out / "fit_reports.json")]
+    summary["plots"] = [f for f in files if f.endswith(".png")]
+    (out / "fits.json").write_text(json.dumps(summary, indent=2, default=float) + "\n")
     return summary
+
+
+__all__ = ["run_fits", "phi_groups"]

@@ -3,8 +3,9 @@
 * ``mu = tau / P`` against ``I``: the mu(I) law and GSH's ``mu1 + c2 I^2`` (eq. gsh-mu at one
   density, see ``models.gsh_mu_of_I``), compared by AIC; the small-I exponent alpha of
   ``mu - mu1 ~ I^alpha`` (GSH: 2, mu(I): 1).
-* Per volume fraction: ``T_k = c v_s^n`` (GSH / Bagnold: n = 2) and eq. 27,
-  ``P = P_c + e_p v_s^2``.
+* Per volume fraction: ``T_k = c v_s^n`` (GSH / Bagnold: n = 2) and eq. 27 for ``P`` and
+  ``sigma_s`` against free power laws; ``mu1``, ``mu2`` per phi and whether they depend on
+  the density; GSH's ``mu_s(I_hat)`` across all runs.
 """
 
 from __future__ import annotations
@@ -13,7 +14,14 @@ import numpy as np
 import pandas as pd
 
 from .fitting import FitError, FitResult, fit
-from .models import gsh_mu_of_I, mu_of_I, power_law, quadratic_offset, small_I_power
+from .models import (
+    gsh_mu_of_I,
+    gsh_mu_of_Ihat,
+    mu_of_I,
+    power_law,
+    quadratic_offset,
+    small_I_power,
+)
 from .selection import compare
 
 
@@ -48,26 +56,98 @@ def phi_groups(df: pd.DataFrame, decimals: int = 2):
     return df.groupby(df["phi_target"].fillna(df["phi"]).round(decimals))
 
 
+def _fit_or_error(*args, **kwargs):
+    try:
+        return fit(*args, **kwargs)
+    except FitError as exc:
+        return exc
+
+
 def fit_per_phi(df: pd.DataFrame, decimals: int = 2) -> list[dict[str, object]]:
-    """Bagnold exponent of T_k and eq. 27 for P, per (rounded) target volume fraction."""
+    """Per (rounded) target volume fraction with at least 3 runs:
+
+    * ``bagnold``: ``T_k = c v_s^n`` (GSH / Bagnold: n = 2);
+    * ``pressure`` / ``shear``: eq. 27, ``P = P_c + e_p v_s^2`` and ``sigma_s = pi_c + e_s v_s^2``,
+      each against a free power law ``c v_s^n`` (``pressure_power`` / ``shear_power``);
+    * ``mu1 = pi_c / P_c`` and ``mu2 = e_s / e_p`` (in the ``sigma_s / P`` convention of
+      gsh-mu), errors propagated from the two fits as independent.
+    """
     rows = []
     for phi, g in phi_groups(df, decimals):
         if len(g) < 3:
             continue
-        v, tk, tke = g["v_s"].to_numpy(), g["T_k"].to_numpy(), g["T_k_err"].to_numpy()
+        v = g["v_s"].to_numpy()
         row: dict[str, object] = {"phi": float(phi), "n_runs": len(g)}
-        try:
-            row["bagnold"] = fit(power_law, v, tk, tke, p0=[float(tk.mean() / v.mean()**2), 2.0],
-                                 names=["c", "n"], bounds=([0, 0], [np.inf, 6]),
-                                 label=f"T_k=c v_s^n, phi={phi:g}", absolute_sigma=False)
-        except FitError as exc:
-            row["bagnold"] = exc
-        try:
-            row["pressure"] = fit(quadratic_offset, v, g["P"].to_numpy(), g["P_err"].to_numpy(),
-                                  p0=[float(g["P"].min()), 1e-3], names=["P_c", "e_p"],
-                                  bounds=([0, 0], [np.inf, np.inf]),
-                                  label=f"P=P_c+e_p v_s^2, phi={phi:g}", absolute_sigma=False)
-        except FitError as exc:
-            row["pressure"] = exc
+        tk, tke = g["T_k"].to_numpy(), g["T_k_err"].to_numpy()
+        row["bagnold"] = _fit_or_error(power_law, v, tk, tke,
+                                       p0=[float(tk.mean() / v.mean()**2), 2.0],
+                                       names=["c", "n"], bounds=([0, 0], [np.inf, 6]),
+                                       label=f"T_k=c v_s^n, phi={phi:g}",
+                                       absolute_sigma="conservative")
+        for key, col, names in (("pressure", "P", ["P_c", "e_p"]),
+                                ("shear", "sigma_s", ["pi_c", "e_s"])):
+            y, ye = g[col].to_numpy(), g[f"{col}_err"].to_numpy()
+            sym = "P" if col == "P" else "sigma_s"
+            row[key] = _fit_or_error(quadratic_offset, v, y, ye, p0=[float(y.min()), 1e-3],
+                                     names=names, bounds=([0, 0], [np.inf, np.inf]),
+                                     label=f"{sym}={names[0]}+{names[1]} v_s^2, phi={phi:g}",
+                                     absolute_sigma="conservative")
+            row[f"{key}_power"] = _fit_or_error(
+                power_law, v, y, ye, p0=[float(y.mean() / v.mean()), 1.0], names=["c", "n"],
+                bounds=([0, 0], [np.inf, 6]), label=f"{sym}=c v_s^n, phi={phi:g}",
+                absolute_sigma="conservative")
+        p, sh = row["pressure"], row["shear"]
+        if isinstance(p, FitResult) and isinstance(sh, FitResult):
+            for name, num, den in (("mu1", "pi_c", "P_c"), ("mu2", "e_s", "e_p")):
+                a, b = sh.params[num], p.params[den]
+                val = a / b if b > 0 else np.nan
+                rel = np.hypot(sh.errors[num] / a if a > 0 else np.inf,
+                               p.errors[den] / b if b > 0 else np.inf)
+                row[name], row[f"{name}_err"] = val, val * rel if np.isfinite(val) else np.nan
         rows.append(row)
     return rows
+
+
+def density_independence(per_phi: list[dict[str, object]], name: str) -> dict[str, object]:
+    """Is ``name`` (mu1 or mu2) the same at every phi? Weighted mean, chi-square of constancy
+    and its p-value (independent at the 5 % level when p > 0.05)."""
+    from scipy.stats import chi2 as chi2_dist
+
+    vals = [(r[name], r[f"{name}_err"]) for r in per_phi
+            if np.isfinite(r.get(name, np.nan)) and np.isfinite(r.get(f"{name}_err", np.nan))
+            and r[f"{name}_err"] > 0]
+    if len(vals) < 2:
+        return {"quantity": name, "n_phi": len(vals), "mean": None, "mean_err": None,
+                "chi2": None, "p_value": None, "independent": None}
+    x, e = np.array(vals).T
+    w = 1 / e**2
+    mean = float(np.sum(w * x) / np.sum(w))
+    chi2 = float(np.sum(w * (x - mean) ** 2))
+    p = float(chi2_dist.sf(chi2, len(x) - 1))
+    return {"quantity": name, "n_phi": len(x), "mean": mean,
+            "mean_err": float(np.sqrt(1 / np.sum(w))), "chi2": chi2, "p_value": p,
+            "independent": p > 0.05}
+
+
+def fit_mu_hat(df: pd.DataFrame, per_phi: list[dict[str, object]],
+               decimals: int = 2) -> FitResult | FitError:
+    """eq. gsh-mu across all runs: ``mu_s = sigma_s / P = mu1 + (mu2 - mu1) I_hat`` with
+    ``I_hat = e_p(phi) v_s^2 / P`` from each phi's eq.-27 fit (runs at a phi without one are
+    left out)."""
+    e_p = {r["phi"]: r["pressure"].params["e_p"] for r in per_phi
+           if isinstance(r["pressure"], FitResult)}
+    key = df["phi_target"].fillna(df["phi"]).round(decimals)
+    sel = key.isin(list(e_p))
+    if sel.sum() < 3:
+        return FitError(f"mu(I_hat): {int(sel.sum())} runs with an e_p fit; need 3")
+    g = df[sel]
+    i_hat = key[sel].map(e_p).to_numpy() * g["v_s"].to_numpy() ** 2 / g["P"].to_numpy()
+    y = g["mu_s"].to_numpy()
+    ye = g["mu_s_err"].to_numpy() if "mu_s_err" in g else g["mu_err"].to_numpy() * np.sqrt(2)
+    r = _fit_or_error(gsh_mu_of_Ihat, i_hat, y, ye, p0=[float(y.min()), float(y.max())],
+                      names=["mu1", "mu2"], bounds=([0, 0], [5, 10]), absolute_sigma=False,
+                      label="mu_s=mu1+(mu2-mu1) I_hat")
+    if isinstance(r, FitResult):
+        r.report["I_hat"] = i_hat.tolist()
+        r.report["convention"] = "mu_s = sigma_s/P"
+    return r

@@ -78,3 +78,25 @@ def test_fit_on_real_runs(tmp_path, capsys):
     assert summary["rheology"]["preferred"] in ("mu_I", "gsh")
     assert len(summary["bagnold"]) == 1 and summary["bagnold"][0]["n_err"] > 0
     assert (tmp_path / "fits" / "mu_vs_I.png").exists()
+
+
+@pytest.mark.liggghts
+def test_fit_on_real_cessation_and_tapping_runs(run_preset, runs_root, tmp_path, capsys):
+    """A runs directory with a shear-cessation run and a tapping run: the cooling exponent and
+    both compaction laws are fitted and tabulated (reference values: GSH / Haff m = 2)."""
+    ces = run_preset("ci-shear", {"protocol.cessation": True})
+    tap = run_preset("ci-tap")
+    out = tmp_path / "fits"
+    assert main(["fit", str(runs_root / "np1"), "--out", str(out), "--json"]) == 0
+    summary = json.loads(capsys.readouterr().out)
+    cool = {c["run_id"]: c for c in summary["cooling"]}[ces["hash"][:12]]
+    assert cool["m"] is not None and cool["m_err"] > 0
+    # a dense frictional packing cools roughly like a granular gas: m of order 2
+    assert 1.0 < cool["m"] < 4.0
+    comp = summary["compaction"]
+    assert any(c["gamma"] == tap["gamma"] for c in comp)
+    for name in ("cooling", "compaction"):
+        table = pd.read_csv(out / f"{name}.csv")
+        assert len(table) >= 1 and ("aic" in table.columns or "error" in table.columns)
+    for plot in ("T_k_cessation.png", "phi_vs_taps.png"):
+        assert (out / plot).exists()

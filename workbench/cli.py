@@ -114,30 +114,69 @@ def cmd_gsh(args: argparse.Namespace) -> int:
 def cmd_fit(args: argparse.Namespace) -> int:
     from comparisons import columns, report
 
+    out = Path(args.out or "fits")
     try:
-        table = columns.load(args.results)
+        if Path(args.results).is_dir():  # a runs directory: every table it yields
+            from .pipeline.collect import collect
+            from .pipeline.run import fit_tables
+
+            dirs = sorted(p.parent for p in Path(args.results).glob("*/summary.json"))
+            summary = fit_tables(collect(dirs, out), out)
+            if "error" in summary:
+                raise columns.TableError(summary["error"])
+            n = len(dirs)
+        else:
+            table = columns.load(args.results)
+            summary = report.run_fits(table, out)
+            n = len(table)
     except columns.TableError as exc:
         print(f"workbench fit: {exc}", file=sys.stderr)
         return 2
-    summary = report.run_fits(table, args.out or "fits")
     if args.json:
         print(json.dumps(summary, indent=2))
     else:
-        print(f"{len(table)} runs")
+        print(f"{n} runs")
         print_fits(summary)
     return 0
 
 
 def print_fits(summary: dict[str, Any], out=sys.stdout) -> None:
+    def pm(v, e, digits=3):
+        if v is None:
+            return "-"
+        return f"{v:.{digits}g} ± {e:.2g}" if e is not None else f"{v:.{digits}g}"
+
     r = summary.get("rheology")
     if r:
         print(f"rheology ({r['convention']}): preferred {r['preferred']}, AIC mu(I) "
               f"{r['aic_mu_I']}, AIC GSH {r['aic_gsh']}", file=out)
         if r["alpha"] is not None:
-            print(f"  small-I exponent alpha = {r['alpha']:.3g} ± {r['alpha_err']:.2g} "
+            print(f"  small-I exponent alpha = {pm(r['alpha'], r['alpha_err'])} "
                   "(GSH 2, mu(I) 1)", file=out)
+        h = r.get("mu_hat") or {}
+        if h.get("mu1") is not None:
+            print(f"  gsh-mu ({h['convention']}): mu1 = {pm(h['mu1'], h['mu1_err'])}, "
+                  f"mu2 = {pm(h['mu2'], h['mu2_err'])}", file=out)
+        for d in r.get("density_independence", []):
+            if d["p_value"] is not None:
+                print(f"  {d['quantity']} across {d['n_phi']} phi: mean "
+                      f"{pm(d['mean'], d['mean_err'])}, chi2 {d['chi2']:.3g}, p = "
+                      f"{d['p_value']:.3g} ({'independent' if d['independent'] else 'depends'}"
+                      " on density at 5 %)", file=out)
     for b in summary.get("bagnold", []):
-        print(f"  phi {b['phi']:g}: T_k ~ v_s^n, n = {b['n']:.3g} ± {b['n_err']:.2g}", file=out)
+        print(f"  phi {b['phi']:g}: T_k ~ v_s^n, n = {pm(b['n'], b['n_err'])}", file=out)
+    for c in summary.get("cooling", []):
+        if c["m"] is not None:
+            print(f"cessation (phi {c['phi']:.3f}): T_k ~ (1+t/tau)^-m, m = "
+                  f"{pm(c['m'], c['m_err'])} (GSH/Haff 2; z = {c['z_m_vs_2']:.2g})", file=out)
+    for c in summary.get("compaction", []):
+        print(f"compaction Gamma {c['gamma']:g}: phi {c['phi_initial']:.4f} -> "
+              f"{c['phi_final']:.4f}; preferred {c['preferred']} (AIC inverse-log "
+              f"{c['aic_inverse_log']}, GSH {c['aic_gsh']})", file=out)
+    for t in summary.get("transients", []):
+        if t["lambda_f"] is not None:
+            print(f"3b-6 (phi {t['phi']:.3f}): lambda f = {pm(t['lambda_f'], t['lambda_f_err'])}"
+                  f", lambda1 f = {pm(t['lambda1_f'], t['lambda1_f_err'])}", file=out)
     print("  tables: " + ", ".join(summary["tables"]), file=out)
     print("  plots: " + ", ".join(summary["plots"]), file=out)
 

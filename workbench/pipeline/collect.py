@@ -3,14 +3,14 @@
 * ``results.csv`` / ``results.parquet``: steady simple shear, one row per run, the columns of
   :mod:`comparisons.columns` (SI; ``mu = tau/P`` and ``mu_s = sigma_s/P`` both kept).
 * ``tapping.csv``: one row per (run, tap): ``run_id, gamma, frequency, tap, phi, n_particles,
-  d, rho_p, P_base`` where ``tap = 0`` is the column before tapping and ``P_base`` (Pa) is the
-  weight of the column over its base area.
+  d, rho_p, P_base, youngs_modulus`` where ``tap = 0`` is the column before tapping and
+  ``P_base`` (Pa) is the weight of the column over its base area.
 * ``cessation.csv``: one row per (run, snapshot) after the walls stopped: ``run_id, phi,
   shear_rate, t_s, T_k`` (m^2/s^2).
 * ``transients.csv``: the slab stresses of each constant-volume shear run from the start of
-  shear (``run_id, phi, shear_rate, strain, P, tau, sigma_s``; Pa; ``strain`` is the nominal
-  ``gamma_dot t``), from LIGGGHTS's own ``stress/atom`` summed over the central slab: contact
-  part plus the kinetic term with the mean flow, negligible in quasi-static runs.
+  shear (``run_id, phi, shear_rate, strain, P, tau, sigma_s, youngs_modulus``; Pa; ``strain``
+  is the nominal ``gamma_dot t``), from LIGGGHTS's own ``stress/atom`` summed over the central
+  slab: contact part plus the kinetic term with the mean flow, negligible in quasi-static runs.
 """
 
 from __future__ import annotations
@@ -41,11 +41,14 @@ def tapping_rows(job_dir: Path) -> list[dict[str, Any]]:
     if s is None or s.get("kind") != "tapping":
         return []
     plan = json.loads((job_dir / "plan.json").read_text())
+    scene = json.loads((job_dir / "scene.json").read_text())
     mass = plan["n_particles"] * s["rho_p"] * math.pi / 6 * s["d"] ** 3
     p_base = mass * G / plan["area"]
     return [{"run_id": s["hash"][:12], "gamma": s["gamma"], "frequency": s["frequency"],
              "tap": n, "phi": phi, "n_particles": s["n_particles"], "d": s["d"],
-             "rho_p": s["rho_p"], "P_base": p_base} for n, phi in enumerate(s["phi"])]
+             "rho_p": s["rho_p"], "P_base": p_base,
+             "youngs_modulus": scene["contact"]["youngs_modulus"]}
+            for n, phi in enumerate(s["phi"])]
 
 
 def cessation_rows(job_dir: Path) -> pd.DataFrame | None:
@@ -76,9 +79,11 @@ def transient_rows(job_dir: Path) -> pd.DataFrame | None:
         + 2 * sum(p[c] ** 2 for c in ("xy", "xz", "yz"))
     strain = (ser["step"].to_numpy() - plan["step_shear_start"]) * plan["dt"] \
         * plan["shear_rate_nominal"]
+    scene = json.loads((job_dir / "scene.json").read_text())
     return pd.DataFrame({"run_id": s["hash"][:12], "phi": s["phi"], "shear_rate": s["shear_rate"],
                          "strain": strain, "P": pressure, "tau": -p["xy"],
-                         "sigma_s": np.sqrt(dev2)})
+                         "sigma_s": np.sqrt(dev2),
+                         "youngs_modulus": scene["contact"]["youngs_modulus"]})
 
 
 def _write_csv(df: pd.DataFrame, path: Path) -> str:
