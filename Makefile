@@ -21,8 +21,7 @@ $(STAMP): pyproject.toml
 	touch $(STAMP)
 
 demo: setup
-	$(BIN)/workbench run shear --out runs/demo-shear
-	$(BIN)/workbench run tap --out runs/demo-tap
+	$(BIN)/workbench sweep demo --runs runs --progress
 
 test: setup
 	$(BIN)/python -m pytest -q

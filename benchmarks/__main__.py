@@ -4,9 +4,10 @@ from __future__ import annotations
 
 import sys
 
-from . import cg_cost, gsh_accuracy
+from . import cg_cost, gsh_accuracy, pipeline_cost
 
-BENCHMARKS = {"gsh_accuracy": gsh_accuracy.main, "cg_cost": cg_cost.main}
+BENCHMARKS = {"gsh_accuracy": gsh_accuracy.main, "cg_cost": cg_cost.main,
+              "pipeline_cost": pipeline_cost.main}
 
 
 def main(argv: list[str]) -> int:

@@ -30,6 +30,7 @@ COLUMNS = {
     "mu_s": ("", "sigma_s / P"),
     "I": ("", "inertial number gamma_dot d / sqrt(P / rho_p)"),
     "T_k": ("m^2/s^2", "translational velocity variance per unit mass"),
+    "replica_group": ("", "runs that differ only in their seed share it (optional)"),
 }
 REQUIRED = ["run_id", "kind", "phi", "shear_rate", "d", "rho_p", "friction", "restitution",
             "P", "tau", "sigma_s", "mu", "I", "T_k"]
@@ -58,6 +59,16 @@ def check(df: pd.DataFrame) -> pd.DataFrame:
     return out
 
 
+def replica_group(scene: dict) -> str:
+    """Runs that differ only in ``numerics.seed`` share this key (12 hex digits)."""
+    import copy
+    import hashlib
+
+    sc = copy.deepcopy(scene)
+    sc.get("numerics", {}).pop("seed", None)
+    return hashlib.sha256(json.dumps(sc, sort_keys=True).encode()).hexdigest()[:12]
+
+
 def row_from_job(job_dir: str | Path) -> dict | None:
     """The table row of one finished simple-shear job directory, or None for other jobs."""
     job_dir = Path(job_dir)
@@ -69,6 +80,7 @@ def row_from_job(job_dir: str | Path) -> dict | None:
         return None
     scene = json.loads((job_dir / "scene.json").read_text())
     row = {"run_id": s["hash"][:12], "kind": s["kind"], "phi_target": s.get("phi_target"),
+           "replica_group": replica_group(scene),
            "d": s["d"], "rho_p": s["rho_p"], "friction": scene["contact"]["friction"],
            "restitution": scene["contact"]["restitution"],
            "I": s["inertial_number"], "I_err": s["inertial_number_err"]}

@@ -63,7 +63,7 @@ def fit_gsh_compaction(n, phi, err, p_over_b0: float, label="gsh_compaction",
         return packing_after_taps(n, phi_lp, phi_cp, phi0, 10.0**log_kappa, p_over_b0)
 
     top = float(phi.max())
-    best = None
+    best, reasons = None, []
     for log_kappa in (0.0, 1.0, 2.0, 3.0):  # the dose spans decades: a few starts
         try:
             r = fit(model, n, phi, err,
@@ -73,12 +73,13 @@ def fit_gsh_compaction(n, phi, err, p_over_b0: float, label="gsh_compaction",
                     bounds=([np.log(1e-3), top - 0.02, 0.3, -3.0], [np.log(0.74), 0.74, top,
                                                                      8.0]),
                     absolute_sigma=True, label=label, max_nfev=max_nfev)
-        except FitError:
+        except FitError as exc:
+            reasons.append(str(exc).split(": ", 1)[-1])
             continue
         if best is None or r.chi2 < best.chi2:
             best = r
     if best is None:
-        raise FitError(f"{label}: no start converged")
+        raise FitError(f"{label}: no start converged ({'; '.join(sorted(set(reasons)))})")
     p, cov = best.params, best.covariance
     span = float(np.exp(p["log_span"]))
     p["phi_bar"] = p["phi_cp"] - span

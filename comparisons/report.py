@@ -111,11 +111,13 @@ def _compaction(taps: pd.DataFrame, out: Path, reports: dict, summary: dict) -> 
         for law in ("inverse_log", "gsh"):
             table.append(_row(r[law], reports, gamma=r["gamma"], law=law,
                               phi_error=r["phi_error"], preferred=r["preferred"]))
-    summary["compaction"] = [{"gamma": r["gamma"], "preferred": r["preferred"],
-                              "delta_aic": r.get("delta"), "phi_initial": r["phi_initial"],
-                              "phi_final": r["phi_final"],
-                              "aic_inverse_log": r.get("aic_inverse_log"),
-                              "aic_gsh": r.get("aic_gsh")} for r in rows]
+    summary["compaction"] = [
+        {"gamma": r["gamma"], "preferred": r["preferred"], "delta_aic": r.get("delta"),
+         "phi_initial": r["phi_initial"], "phi_final": r["phi_final"],
+         **{f"aic_{law}": r[law].aic if isinstance(r[law], FitResult) else None
+            for law in ("inverse_log", "gsh")},
+         **{f"error_{law}": None if isinstance(r[law], FitResult) else str(r[law])
+            for law in ("inverse_log", "gsh")}} for r in rows]
     return write_table(table, out, "compaction") + \
         [p for p in [plots.compaction(taps, rows, out)] if p]
 

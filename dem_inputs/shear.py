@@ -75,8 +75,16 @@ def cessation_plan(prot: dict[str, Any], dt: float) -> dict[str, Any]:
             "files": [f"dump.cessation.{i}" for i in range(4)], "columns": DUMP_COLUMNS}
 
 
-def render(scene: dict[str, Any]) -> Rendered:
-    """The deck, the data file and the plan of a simple-shear scene."""
+def render(scene: dict[str, Any], extend: dict[str, Any] | None = None) -> Rendered:
+    """The deck, the data file and the plan of a simple-shear scene.
+
+    With ``extend = {"k", "steps", "restart"}`` only the deck ``in.extend{k}`` is rendered: it
+    reads the sheared state ``restart`` (``end.restart`` or ``ext{k-1}.restart``), restores
+    what a restart does not store (materials, walls, computes), samples ``steps`` more steps of
+    the averaging window into ``series.ext{k}.txt`` / ``dump.particles.ext{k}`` and writes
+    ``ext{k}.restart``. Each segment reads its own input restart, so an interrupted extension
+    can be run again without double counting.
+    """
     part, prot, out = scene["particles"], scene["protocol"], scene["outputs"]
     classes = size_classes(part)
     n = part["count"]
@@ -136,6 +144,65 @@ def render(scene: dict[str, Any]) -> Rendered:
         deck.add(*thermo_lines(out["thermo_every"]))
         return deck
 
+    def wall_motion(d: Deck) -> None:
+        """Walls, backstops, load and gravity: everything a restart does not store."""
+        d.add(f"fix wallbot bot move linear {fmt(-speed / 2)} 0.0 0.0 units box",
+              f"fix backbot bulk wall/gran {models} primitive type 1 yplane {fmt(y_lo / 2)}")
+        if pressure is None:
+            d.add(f"fix walltop top move linear {fmt(speed / 2)} 0.0 0.0 units box",
+                  f"fix backtop bulk wall/gran {models} primitive type 1 yplane "
+                  f"{fmt(box.ly - y_lo / 2)}")
+        else:
+            d.comment(f"pressure control: load {pressure:g} Pa on the top layer, a rigid body "
+                      "free along y only")
+            d.add(f"variable fload equal -{fmt(pressure * area)}/count(top)",
+                  "fix load top addforce 0.0 v_fload 0.0",
+                  "fix walltop top rigid single force * off on off torque * off off off")
+        if scene["effects"]["gravity"]:
+            d.add("fix gravity all gravity 9.81 vector 0.0 -1.0 0.0")
+
+    def measurements(d: Deck, series_file: str) -> None:
+        d.add("compute sa all stress/atom",
+              f"region slab block INF INF {fmt(y1)} {fmt(y2)} INF INF units box",
+              "compute slab all reduce/region slab sum c_sa[1] c_sa[2] c_sa[3] c_sa[4] c_sa[5] "
+              "c_sa[6]",
+              "compute ftop top reduce sum fx fy fz", "compute fbot bot reduce sum fx fy fz",
+              "variable ytop equal xcm(top,y)",
+              f"fix series all ave/time {series_every} 1 {series_every} c_slab[1] c_slab[2] "
+              "c_slab[3] "
+              "c_slab[4] c_slab[5] c_slab[6] c_ftop[1] c_ftop[2] c_ftop[3] c_fbot[1] c_fbot[2] "
+              f"c_fbot[3] v_ytop file {series_file}")
+
+    def snapshots(d: Deck, particles_file: str, contacts_file: str | None) -> None:
+        if want_dump:
+            cols = DUMP_COLUMNS + (STRESS_COLUMNS if want_stress else [])
+            # full precision: the default %g keeps 6 digits, too few for sums over contacts
+            line_format = '"%d %d' + " %.17g" * (len(cols) - 2) + '"'
+            d.add(f"dump parts all custom {dump_every} {particles_file} " + " ".join(cols),
+                  f"dump_modify parts sort id format {line_format}")
+        if want_contacts and contacts_file:
+            d.add(f"dump contacts all local {dump_every} {contacts_file} index "
+                  + " ".join(f"c_pgl[{i}]" for i in range(1, 36)),
+                  'dump_modify contacts format "%d' + " %.17g" * 35 + '"')
+
+    y1, y2 = box.slab
+    if extend is not None:
+        k, steps = extend["k"], extend["steps"]
+        ext = head(extend["restart"])
+        ext.section(f"extension {k}: {steps} more steps of the averaging window")
+        ext.add("unfix integr", "fix integr bulk nve/sphere")
+        ext.add(*material_lines(scene, len(classes)))
+        wall_motion(ext)
+        measurements(ext, f"series.ext{k}.txt")
+        snapshots(ext, f"dump.particles.ext{k}", None)
+        ext.add(f'print "WB stage extension {k}"', f"run {steps}",
+                f"write_restart ext{k}.restart.tmp", f"shell mv ext{k}.restart.tmp ext{k}.restart",
+                'print "WB done"')
+        return Rendered({f"in.extend{k}": ext.text()},
+                        {"series": f"series.ext{k}.txt",
+                         "particles": f"dump.particles.ext{k}" if want_dump else None,
+                         "restart": f"ext{k}.restart", "steps": steps})
+
     d = head(None)
     d.add(f"variable grow equal {fmt(s0)}+(1.0-{fmt(s0)})*elapsed/{grow}")
     for k, dk in enumerate(classes, start=1):
@@ -164,45 +231,13 @@ def render(scene: dict[str, Any]) -> Rendered:
     d.add(*material_lines(scene, len(classes)))
     d.add(f"velocity bulk ramp vx {fmt(-speed / 2)} {fmt(speed / 2)} y {fmt(y_lo)} {fmt(y_hi)} "
           "sum no units box")
-    d.add(f"fix wallbot bot move linear {fmt(-speed / 2)} 0.0 0.0 units box",
-          f"fix backbot bulk wall/gran {models} primitive type 1 yplane {fmt(y_lo / 2)}")
-    if pressure is None:
-        d.add(f"fix walltop top move linear {fmt(speed / 2)} 0.0 0.0 units box",
-              f"fix backtop bulk wall/gran {models} primitive type 1 yplane "
-              f"{fmt(box.ly - y_lo / 2)}")
-    else:
-        d.comment(f"pressure control: load {pressure:g} Pa on the top layer, a rigid body free "
-                  "along y only")
-        d.add(f"velocity top set {fmt(speed / 2)} 0.0 0.0 units box",
-              f"variable fload equal -{fmt(pressure * area)}/count(top)",
-              "fix load top addforce 0.0 v_fload 0.0",
-              "fix walltop top rigid single force * off on off torque * off off off")
-    if scene["effects"]["gravity"]:
-        d.add("fix gravity all gravity 9.81 vector 0.0 -1.0 0.0")
-
+    if pressure is not None:
+        d.add(f"velocity top set {fmt(speed / 2)} 0.0 0.0 units box")
+    wall_motion(d)
     d.section("stage 3: shear; measurements")
-    y1, y2 = box.slab
-    d.add("compute sa all stress/atom",
-          f"region slab block INF INF {fmt(y1)} {fmt(y2)} INF INF units box",
-          "compute slab all reduce/region slab sum c_sa[1] c_sa[2] c_sa[3] c_sa[4] c_sa[5] "
-          "c_sa[6]",
-          "compute ftop top reduce sum fx fy fz", "compute fbot bot reduce sum fx fy fz",
-          "variable ytop equal xcm(top,y)",
-          f"fix series all ave/time {series_every} 1 {series_every} c_slab[1] c_slab[2] "
-          "c_slab[3] "
-          "c_slab[4] c_slab[5] c_slab[6] c_ftop[1] c_ftop[2] c_ftop[3] c_fbot[1] c_fbot[2] "
-          "c_fbot[3] v_ytop file series.txt")
+    measurements(d, "series.txt")
     d.add('print "WB stage transient"', f"run {transient}")
-    if want_dump:
-        cols = DUMP_COLUMNS + (STRESS_COLUMNS if want_stress else [])
-        # full precision: the default %g keeps 6 digits, too few for sums over contacts
-        line_format = '"%d %d' + " %.17g" * (len(cols) - 2) + '"'
-        d.add(f"dump parts all custom {dump_every} dump.particles " + " ".join(cols),
-              f"dump_modify parts sort id format {line_format}")
-    if want_contacts:
-        d.add(f"dump contacts all local {dump_every} dump.contacts index "
-              + " ".join(f"c_pgl[{i}]" for i in range(1, 36)),
-              'dump_modify contacts format "%d' + " %.17g" * 35 + '"')
+    snapshots(d, "dump.particles", "dump.contacts")
     d.add('print "WB stage steady"', f"run {steady}")
     cessation = cessation_plan(prot, dt) if prot["cessation"] else None
     if cessation is not None:
@@ -218,6 +253,9 @@ def render(scene: dict[str, Any]) -> Rendered:
             d.add(f"dump cess{k} all custom {every} dump.cessation.{k} " + " ".join(DUMP_COLUMNS),
                   f"dump_modify cess{k} sort id format {line_format}",
                   f'print "WB stage cessation {k}"', f"run {steps}", f"undump cess{k}")
+    else:
+        d.comment("the sheared state, kept so that the averaging window can be extended")
+        d.add("write_restart end.restart.tmp", "shell mv end.restart.tmp end.restart")
     d.add('print "WB done"')
 
     plan = {
@@ -238,6 +276,10 @@ def render(scene: dict[str, Any]) -> Rendered:
         "resume": {"deck": "in.resume", "marker": "WB prep_done", "file": "prep.restart"},
         "dump_every": dump_every, "series_every": series_every, "frames": frames + 1,
         "observables": sorted(obs),
+        # the averaging window's pieces: the run itself, then any extensions (see extend)
+        "segments": [] if cessation else [
+            {"series": "series.txt", "particles": "dump.particles" if want_dump else None,
+             "restart": "end.restart", "steps": steady}],
         "files": {"series": "series.txt", "particles": "dump.particles" if want_dump else None,
                   "contacts": "dump.contacts" if want_contacts else None,
                   "wall_top": "wall_top.ids", "wall_bottom": "wall_bottom.ids"},

@@ -80,6 +80,7 @@ def test_bad_grid_is_refused_naming_key_and_value():
     ({"base": "ci-shear", "grid": {"protocol.shear_rate": 50}}, "non-empty list"),
     ({"base": "ci-shear", "seeds": [-1]}, "study[0].seeds"),
     ({"sweep": {"nmae": "x"}, "base": "ci-shear"}, "sweep.nmae"),
+    ({"sweep": {"target": ["nu=0.1"]}, "base": "ci-shear"}, "sweep.target"),
 ])
 def test_malformed_sweeps_are_refused(raw, needle):
     with pytest.raises(SweepError) as err:

@@ -57,15 +57,34 @@ def print_summary(summary: dict[str, Any], out=sys.stdout) -> None:
             print(f"  {label:<32} {_fmt_value(summary, key):>24} {unit}", file=out)
     if summary.get("profiles"):
         print(f"  profiles: {Path(summary['job_dir']) / summary['profiles']}", file=out)
+    t = summary.get("target")
+    if t:
+        state = "reached" if t["reached"] else "NOT reached (strain budget spent)"
+        parts = ", ".join(f"{n}: err {s['err']:.3g} <= {s['target']:.3g}" if s["met"] else
+                          f"{n}: err {s['err']:.3g} > {s['target']:.3g}"
+                          for n, s in t["status"].items())
+        print(f"  target {state}: {parts}; {t['extensions']} extension(s), window "
+              f"{t['window_strain']:.3g} strain, LIGGGHTS {t['liggghts_wall_s_total']:.1f} s "
+              "in total", file=out)
 
 
 def cmd_run(args: argparse.Namespace) -> int:
     from .runner import profile_for, run_scene
 
     scene = load_scene(args.scene, args.set or [])
-    summary = run_scene(scene, out=args.out, profile=profile_for(args.np),
-                        progress=not args.json and sys.stderr.isatty() or args.progress,
-                        timeout=args.timeout, force=args.force)
+    progress = not args.json and sys.stderr.isatty() or args.progress
+    if args.target:
+        from .runner import parse_target, plan_job, run_to_target
+        from .runner.extend import check_extendable
+
+        targets = [parse_target(t) for t in args.target]
+        job = plan_job(scene, out=args.out)
+        check_extendable(job)  # refused before anything runs
+        summary = run_to_target(job, targets, args.max_strain, profile_for(args.np),
+                                progress=progress, timeout=args.timeout)
+    else:
+        summary = run_scene(scene, out=args.out, profile=profile_for(args.np),
+                            progress=progress, timeout=args.timeout, force=args.force)
     if args.json:
         print(json.dumps(summary, indent=2))
     else:
@@ -170,9 +189,10 @@ def print_fits(summary: dict[str, Any], out=sys.stdout) -> None:
             print(f"cessation (phi {c['phi']:.3f}): T_k ~ (1+t/tau)^-m, m = "
                   f"{pm(c['m'], c['m_err'])} (GSH/Haff 2; z = {c['z_m_vs_2']:.2g})", file=out)
     for c in summary.get("compaction", []):
+        aics = ", ".join(f"{law} {c[f'aic_{law}']:.1f}" if c[f"aic_{law}"] is not None else
+                         f"{law} failed" for law in ("inverse_log", "gsh"))
         print(f"compaction Gamma {c['gamma']:g}: phi {c['phi_initial']:.4f} -> "
-              f"{c['phi_final']:.4f}; preferred {c['preferred']} (AIC inverse-log "
-              f"{c['aic_inverse_log']}, GSH {c['aic_gsh']})", file=out)
+              f"{c['phi_final']:.4f}; preferred {c['preferred']} (AIC {aics})", file=out)
     for t in summary.get("transients", []):
         if t["lambda_f"] is not None:
             print(f"3b-6 (phi {t['phi']:.3f}): lambda f = {pm(t['lambda_f'], t['lambda_f_err'])}"
@@ -210,6 +230,14 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     from .pipeline import load_sweep, run_sweep
 
     sweep = load_sweep(args.sweep)
+    if args.target:
+        from .runner import parse_target
+
+        for t in args.target:
+            parse_target(t)
+        sweep.target = list(args.target)
+    if args.max_strain is not None:
+        sweep.max_strain = args.max_strain
     summary = run_sweep(sweep, runs=args.runs, jobs=args.jobs, np=args.np,
                         scheduler=args.scheduler, cluster_file=args.cluster, out=args.out,
                         progress=not args.json and sys.stderr.isatty() or args.progress,
@@ -258,6 +286,11 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--timeout", type=float, default=None, help="wall-clock limit in seconds")
     r.add_argument("--progress", action="store_true", help="show a progress bar even when "
                    "stderr is not a terminal")
+    r.add_argument("--target", action="append", metavar="NAME=ERR",
+                   help="extend the averaging window until the standard error of NAME is at "
+                   "most ERR (absolute, SI) or ERR%% (relative), e.g. mu=0.01, P=2%%")
+    r.add_argument("--max-strain", type=float, default=None, help="strain budget of the "
+                   "averaging window for --target (default 10x the scene's window)")
     r.set_defaults(func=cmd_run)
 
     s = sub.add_parser("render", help="write the LIGGGHTS deck of a scene without running it")
@@ -288,6 +321,10 @@ def build_parser() -> argparse.ArgumentParser:
     w.add_argument("--scheduler", help="Dask scheduler address, e.g. tcp://HOST:8786")
     w.add_argument("--cluster", help="dask-jobqueue cluster file (TOML: type, jobs, options)")
     w.add_argument("--timeout", type=float, default=None, help="wall-clock limit per job (s)")
+    w.add_argument("--target", action="append", metavar="NAME=ERR",
+                   help="target accuracy for the shear jobs (as for run; overrides the file)")
+    w.add_argument("--max-strain", type=float, default=None,
+                   help="averaging-window strain budget for --target")
     w.add_argument("--json", action="store_true", help="print the summary as JSON")
     w.add_argument("--progress", action="store_true", help="progress bar even without a tty")
     w.set_defaults(func=cmd_sweep)

@@ -160,7 +160,10 @@ def summarize_shear(workdir: Path, plan: dict[str, Any]) -> dict[str, Any]:
         "rho_p": plan["density"], "dt": plan["dt"], "steps": plan["total_steps"],
     }
 
-    ser = read_series(workdir / files["series"], plan["columns"]["series"])
+    segments = plan.get("segments") or [{"series": files["series"],
+                                          "particles": files.get("particles")}]
+    ser = pd.concat([read_series(workdir / seg["series"], plan["columns"]["series"])
+                     for seg in segments], ignore_index=True).drop_duplicates("step")
     steady_end = plan.get("step_steady_end", math.inf)
     ser = ser[(ser["step"] > plan["step_steady_start"]) & (ser["step"] <= steady_end)]
     load = plan["pressure_target"] * area if plan["control"] == "pressure" else 0.0
@@ -184,10 +187,14 @@ def summarize_shear(workdir: Path, plan: dict[str, Any]) -> dict[str, Any]:
         acc["frames"] = np.zeros(1)
         rows = []
         required = ["id", "y", "vx", "vy", "vz", "radius", "mass"]
-        for frame in iter_frames(workdir / files["particles"], required=required):
-            if frame.step < plan["step_steady_start"] or frame.step > steady_end:
-                continue
-            rows.append(_frame_measure(frame, wall, plan, edges, acc))
+        last = -1
+        for seg in segments:  # an extension's first snapshot repeats the previous last one
+            for frame in iter_frames(workdir / seg["particles"], required=required):
+                if frame.step < plan["step_steady_start"] or frame.step > steady_end \
+                        or frame.step <= last:
+                    continue
+                last = frame.step
+                rows.append(_frame_measure(frame, wall, plan, edges, acc))
         if not rows:
             raise ValueError(f"{workdir}: no particle frames in the averaging window")
         per_frame = pd.DataFrame(rows)

@@ -2,6 +2,9 @@
 
 * ``results.csv`` / ``results.parquet``: steady simple shear, one row per run, the columns of
   :mod:`comparisons.columns` (SI; ``mu = tau/P`` and ``mu_s = sigma_s/P`` both kept).
+* ``replicas.csv``: per group of runs that differ only in their seed, mean, spread, standard
+  error of the mean and the ratio of the spread to the block-averaged errors
+  (:func:`replica_table`).
 * ``tapping.csv``: one row per (run, tap): ``run_id, gamma, frequency, tap, phi, n_particles,
   d, rho_p, P_base, youngs_modulus`` where ``tap = 0`` is the column before tapping and
   ``P_base`` (Pa) is the weight of the column over its base area.
@@ -86,6 +89,45 @@ def transient_rows(job_dir: Path) -> pd.DataFrame | None:
                          "youngs_modulus": scene["contact"]["youngs_modulus"]})
 
 
+REPLICA_KEYS = ("mu", "mu_s", "P", "tau", "sigma_s", "T_k", "phi", "shear_rate", "I")
+
+
+def replica_table(table: pd.DataFrame) -> pd.DataFrame:
+    """Per group of seeded replicas (2 or more runs): for each observable the mean over the
+    replicas, their standard deviation, the standard error of that mean (``std / sqrt(n)``,
+    the error to quote for the group), the mean block-averaged error of a single run and
+    ``spread_ratio = std / mean block error`` (1 when the block errors tell the whole story;
+    above 1 when the runs differ by more than their time averages explain, e.g. because each
+    seed builds its own rough walls).
+
+    >>> t = pd.DataFrame({"replica_group": ["g", "g", "g"], "run_id": ["a", "b", "c"],
+    ...                   "mu": [0.4, 0.5, 0.6], "mu_err": [0.1, 0.1, 0.1]})
+    >>> r = replica_table(t).iloc[0]
+    >>> int(r["n_replicas"]), round(float(r["mu_std"]), 6), round(float(r["mu_spread_ratio"]), 6)
+    (3, 0.1, 1.0)
+    """
+    rows = []
+    if "replica_group" not in table:
+        return pd.DataFrame()
+    for key, g in table.groupby("replica_group"):
+        if len(g) < 2:
+            continue
+        row: dict[str, Any] = {"replica_group": key, "n_replicas": len(g),
+                               "run_ids": " ".join(g["run_id"])}
+        for c in REPLICA_KEYS:
+            if c not in g:
+                continue
+            std = float(g[c].std(ddof=1))
+            row.update({f"{c}_mean": float(g[c].mean()), f"{c}_std": std,
+                        f"{c}_sem": std / math.sqrt(len(g))})
+            if f"{c}_err" in g:
+                block = float(g[f"{c}_err"].mean())
+                row[f"{c}_block_err"] = block
+                row[f"{c}_spread_ratio"] = std / block if block > 0 else math.nan
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
 def _write_csv(df: pd.DataFrame, path: Path) -> str:
     atomic_write(path, df.to_csv(index=False))
     return str(path)
@@ -96,8 +138,8 @@ def collect(job_dirs: list[Path], out: Path) -> dict[str, str | None]:
     paths (None for a table with no rows)."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    paths: dict[str, str | None] = {"results": None, "results_parquet": None, "tapping": None,
-                                    "cessation": None, "transients": None}
+    paths: dict[str, str | None] = {"results": None, "results_parquet": None, "replicas": None,
+                                    "tapping": None, "cessation": None, "transients": None}
     rows = [r for r in map(row_from_job, job_dirs) if r is not None]
     if rows:
         table = check(pd.DataFrame(rows))
@@ -109,6 +151,9 @@ def collect(job_dirs: list[Path], out: Path) -> dict[str, str | None]:
             paths["results_parquet"] = str(out / "results.parquet")
         except ImportError:  # no pyarrow / fastparquet: the CSV is the table
             pass
+        reps = replica_table(table)
+        if len(reps):
+            paths["replicas"] = _write_csv(reps, out / "replicas.csv")
     taps = [r for d in job_dirs for r in tapping_rows(d)]
     if taps:
         paths["tapping"] = _write_csv(pd.DataFrame(taps), out / "tapping.csv")

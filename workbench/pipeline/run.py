@@ -27,14 +27,42 @@ from .sweep import Sweep
 from .worker import execute_job
 
 
+def estimated_cost(plan: dict[str, Any]) -> float:
+    """Particle-steps a job will take (a rough guide for ordering only: the longest jobs are
+    started first, so that a short job, not a long one, finishes last). A tapping run's
+    relaxation is taken as a third of its allowed maximum (what the bundled columns need)."""
+    n = plan.get("n_particles", 1)
+    if plan.get("kind") == "tapping":
+        per_tap = plan["pulse_steps"] + plan["max_relax_checks"] * plan["check_steps"] / 3
+        return n * (plan["taps"] + 1) * per_tap
+    return float(n * plan.get("total_steps", 1))
+
+
+def _needs_extension(job, targets: list[str]) -> bool:
+    """A finished shear job whose errors miss the sweep's targets and whose strain budget is
+    not spent."""
+    from workbench.runner.extend import parse_target, targets_met
+
+    if not targets or job.plan["kind"] != "simple_shear":
+        return False
+    summary = job.dir.summary()
+    met = targets_met(summary, [parse_target(t) for t in targets])
+    if all(m["met"] for m in met.values()):
+        return False
+    t = summary.get("target")
+    return not (t and t["window_strain"] >= t["budget_strain"] * (1 - 1e-9))
+
+
 def plan_sweep(sweep: Sweep, runs: Path) -> list[dict[str, Any]]:
-    """One entry per distinct job: ``{"job", "case", "state"}`` (``cached`` when finished)."""
+    """One entry per distinct job: ``{"job", "case", "state"}`` (``cached`` when finished and,
+    with targets, accurate enough or out of budget)."""
     entries: dict[str, dict[str, Any]] = {}
     for case in sweep.cases:
         job = plan_job(case.scene, root=runs)
         if job.dir.digest in entries:
             continue  # two cases that expand to the same scene are one job
-        state = "cached" if job.dir.is_finished() else "pending"
+        state = "cached" if job.dir.is_finished() and not _needs_extension(job, sweep.target) \
+            else "pending"
         entries[job.dir.digest] = {"job": job, "case": case, "state": state}
     return list(entries.values())
 
@@ -50,7 +78,8 @@ def run_sweep(sweep: Sweep, runs: str | Path = "runs", jobs: int | None = None, 
     runs.mkdir(parents=True, exist_ok=True)
     out = Path(out) if out is not None else runs / f"report-{sweep.name}"
     entries = plan_sweep(sweep, runs)
-    pending = [e for e in entries if e["state"] == "pending"]
+    pending = sorted((e for e in entries if e["state"] == "pending"),
+                     key=lambda e: -estimated_cost(e["job"].plan))
     counts = Counter(e["state"] for e in entries)
     records: list[dict[str, Any]] = []
     t_plan = time.time() - t_start
@@ -58,7 +87,8 @@ def run_sweep(sweep: Sweep, runs: str | Path = "runs", jobs: int | None = None, 
         own = executor is None
         executor = executor or make_executor(jobs, np, scheduler, cluster_file)
         specs = [{"scene": e["case"].scene, "path": str(e["job"].path), "np": np,
-                  "timeout": timeout} for e in pending]
+                  "timeout": timeout, "target": sweep.target, "max_strain": sweep.max_strain}
+                 for e in pending]
         bar = tqdm(total=len(pending), disable=not progress, file=sys.stderr,
                    desc=f"sweep {sweep.name}", unit="job")
         bar.set_postfix(cached=counts["cached"], refresh=False)

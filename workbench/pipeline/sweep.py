@@ -5,6 +5,8 @@ A sweep file (TOML) holds one study at the top level, or several ``[[study]]`` t
     [sweep]
     name = "rates"                      # names the report folder
     description = "phi x rate grid"
+    target = ["mu=0.01"]                # optional: extend shear jobs to this accuracy
+    max_strain = 40.0                   # optional: their averaging-window strain budget
 
     [[study]]
     base = "ci-shear"                   # a preset name or a scene file (relative to the sweep)
@@ -37,7 +39,7 @@ from workbench.scenes import Scene, SceneError
 from workbench.scenes.load import apply_overrides, read_raw, scene_from_mapping
 from workbench.scenes.validate import Problem
 
-SWEEP_KEYS = {"name", "description"}
+SWEEP_KEYS = {"name", "description", "target", "max_strain"}
 STUDY_KEYS = {"base", "label", "set", "grid", "cases", "seeds"}
 SWEEP_PACKAGE = "workbench.pipeline"
 
@@ -65,6 +67,9 @@ class Sweep:
     description: str
     source: str
     cases: list[Case] = field(default_factory=list)
+    #: target accuracies for the shear jobs, e.g. ["mu=0.01", "P=2%"] (see workbench run)
+    target: list[str] = field(default_factory=list)
+    max_strain: float | None = None
 
 
 def list_sweeps() -> list[str]:
@@ -133,7 +138,14 @@ def sweep_from_mapping(raw: dict[str, Any], source: str = "sweep",
         raise SweepError([Problem("study", studies, "needs at least one study")], source)
 
     sweep = Sweep(head.get("name", Path(source.split()[-1]).stem), head.get("description", ""),
-                  source)
+                  source, target=list(head.get("target", [])), max_strain=head.get("max_strain"))
+    from workbench.runner.extend import parse_target
+
+    for t in sweep.target:
+        try:
+            parse_target(t)
+        except ValueError as exc:
+            problems.append(Problem("sweep.target", t, str(exc)))
     for i, study in enumerate(studies):
         where = f"study[{i}]"
         unknown = [k for k in study if k not in STUDY_KEYS]

@@ -35,7 +35,7 @@ def execute_job(spec: dict[str, Any]) -> dict[str, Any]:
     Returns ``{"path", "hash", "state", "summary" | "error" + "log_tail", "seconds"}`` with
     ``state`` one of finished, cached, failed, busy.
     """
-    from workbench.runner import plan_job, profile_for, run_job
+    from workbench.runner import parse_target, plan_job, profile_for, run_job, run_to_target
 
     t0 = time.time()
     path = Path(spec["path"])
@@ -50,8 +50,14 @@ def execute_job(spec: dict[str, Any]) -> dict[str, Any]:
             except BlockingIOError:
                 record.update(state="busy", error="another process is running this job")
                 return record
-            summary = run_job(job, profile_for(spec.get("np", 1)), progress=False,
-                              timeout=spec.get("timeout"))
+            targets = [parse_target(t) for t in spec.get("target") or []]
+            if targets and job.plan["kind"] == "simple_shear":
+                summary = run_to_target(job, targets, spec.get("max_strain"),
+                                        profile_for(spec.get("np", 1)),
+                                        timeout=spec.get("timeout"))
+            else:
+                summary = run_job(job, profile_for(spec.get("np", 1)), progress=False,
+                                  timeout=spec.get("timeout"))
         record.update(state="cached" if summary.get("cached") else "finished", summary=summary)
     except BaseException as exc:  # a failed job must not stop the sweep
         if isinstance(exc, KeyboardInterrupt):

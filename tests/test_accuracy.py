@@ -1,0 +1,104 @@
+"""Target-accuracy runs and the statistical errors they rely on, checked by seeded replicas.
+
+Independent references: the spread of 8 seeded replicas (for the block-averaged errors and for
+the target-accuracy runs) and an uninterrupted run as long as an extended one.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from workbench.cli import main
+from workbench.pipeline import run_sweep, sweep_from_mapping
+from workbench.runner import parse_target, plan_job, run_scene, run_to_target
+from workbench.scenes import load_scene
+
+SHORT = {"protocol.strain": 5.0, "protocol.steady_strain": 1.0, "outputs.frames": 40,
+         "protocol.grow_steps": 4000, "protocol.relax_steps": 1500}
+SEEDS = list(range(101, 109))
+
+
+@pytest.mark.parametrize("text, message", [("mu", "NAME=VALUE"), ("nu=0.1", "allowed"),
+                                           ("mu=-1", "> 0"), ("P=x%", "not a number")])
+def test_bad_targets_are_refused(text, message):
+    with pytest.raises(ValueError, match=message):
+        parse_target(text)
+
+
+@pytest.mark.parametrize("override", ["protocol.cessation=true",
+                                      "outputs.observables=['stress', 'contacts']"])
+def test_target_refused_before_running_where_it_cannot_extend(tmp_path, override, capsys):
+    rc = main(["run", "ci-shear", "--set", override, "--target", "mu=0.01",
+               "--out", str(tmp_path / "job")])
+    assert rc == 2 and "--target" in capsys.readouterr().err
+    assert not (tmp_path / "job").exists()
+
+
+@pytest.mark.liggghts
+def test_extended_run_meets_its_target_and_agrees_with_a_long_run(tmp_path):
+    scene = load_scene("ci-shear", SHORT)
+    job = plan_job(scene, root=tmp_path)
+    s = run_to_target(job, [parse_target("mu=0.004")], max_strain=40)
+    t = s["target"]
+    assert t["reached"] and t["extensions"] >= 1 and s["mu_err"] <= 0.004
+    # every snapshot of every segment counted once
+    frames = sum(seg["steps"] for seg in json_plan(job)["segments"]) // json_plan(job)[
+        "dump_every"]
+    assert s["n_frames"] in (frames, frames + 1)
+    # a run asked for again with the same target is cached and not extended
+    again = run_to_target(plan_job(scene, root=tmp_path), [parse_target("mu=0.004")], 40)
+    assert again["target"]["extensions"] == t["extensions"]
+    # an uninterrupted run over the same total strain: the same physics within the errors
+    long = run_scene(load_scene("ci-shear", {**SHORT, "protocol.strain": 1.0 + t[
+        "window_strain"]}), progress=False, root=tmp_path / "long")
+    for key in ("mu", "P", "T_k", "phi"):
+        z = (s[key] - long[key]) / math.hypot(s[f"{key}_err"], long[f"{key}_err"])
+        assert abs(z) < 3, (key, z)
+
+
+def json_plan(job):
+    import json
+
+    return json.loads((job.path / "plan.json").read_text())
+
+
+def _replicas(tmp_path, target=None):
+    raw = {"base": "ci-shear", "set": SHORT, "seeds": SEEDS}
+    if target:
+        raw["sweep"] = {"target": [target], "max_strain": 60.0}
+    out = run_sweep(sweep_from_mapping(raw), runs=tmp_path, jobs=2, progress=False, fit=False)
+    assert out["jobs_failed"] == 0
+    import pandas as pd
+
+    return pd.read_csv(out["table"]), pd.read_csv(out["tables"]["replicas"])
+
+
+@pytest.mark.liggghts
+def test_replica_table_of_seeded_runs(tmp_path):
+    """8 seeded replicas form one group whose mean, spread and standard error of the mean are
+    those of the per-run table. (Measured here, not asserted: the spread exceeds the
+    block-averaged errors, by 1.4x for mu and 2-4x for P, T_k and phi on this setting, because
+    each seed builds its own rough walls, with its own slip and slab packing; see README.)"""
+    runs, reps = _replicas(tmp_path)
+    assert len(reps) == 1 and int(reps["n_replicas"].iloc[0]) == len(SEEDS) == len(runs)
+    r = reps.iloc[0]
+    for key in ("mu", "P", "T_k", "phi"):
+        assert r[f"{key}_mean"] == pytest.approx(runs[key].mean(), rel=1e-12)
+        assert r[f"{key}_std"] == pytest.approx(runs[key].std(ddof=1), rel=1e-12)
+        assert r[f"{key}_sem"] == pytest.approx(runs[key].std(ddof=1) / math.sqrt(len(SEEDS)),
+                                                rel=1e-12)
+        assert r[f"{key}_spread_ratio"] == pytest.approx(
+            runs[key].std(ddof=1) / runs[f"{key}_err"].mean(), rel=1e-12)
+
+
+@pytest.mark.liggghts
+def test_sweep_target_extends_every_replica_until_its_error_is_met(tmp_path):
+    """Each replica extends until its own error meets the target; checked by the replicas,
+    their spread is within 1.5 x the target (measured: 0.0041 for a target of 0.006)."""
+    target = 0.006
+    runs, _ = _replicas(tmp_path, f"mu={target}")
+    assert (runs["mu_err"] <= target).all() and np.isfinite(runs["mu"]).all()
+    assert runs["mu"].std(ddof=1) <= 1.5 * target
