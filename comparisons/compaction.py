@@ -22,7 +22,7 @@ import pandas as pd
 
 from gsh_model.compaction import packing_after_taps
 
-from .fitting import FitError, FitResult, fit
+from .fitting import FitError, FitResult, fit, fit_best
 from .models import inverse_log_compaction
 from .selection import compare
 
@@ -63,23 +63,13 @@ def fit_gsh_compaction(n, phi, err, p_over_b0: float, label="gsh_compaction",
         return packing_after_taps(n, phi_lp, phi_cp, phi0, 10.0**log_kappa, p_over_b0)
 
     top = float(phi.max())
-    best, reasons = None, []
-    for log_kappa in (0.0, 1.0, 2.0, 3.0):  # the dose spans decades: a few starts
-        try:
-            r = fit(model, n, phi, err,
-                    p0=[np.log(top + 0.005 - float(phi[0]) + 0.05), top + 0.005, float(phi[0]),
-                        log_kappa],
+    first = [np.log(top + 0.005 - float(phi[0]) + 0.05), top + 0.005, float(phi[0])]
+    best = fit_best(model, n, phi, err,
+                    starts=[first + [lk] for lk in (0.0, 1.0, 2.0, 3.0)],  # dose: decades
                     names=["log_span", "phi_cp", "phi0", "log10_kappa"],
-                    bounds=([np.log(1e-3), top - 0.02, 0.3, -3.0], [np.log(0.74), 0.74, top,
-                                                                     8.0]),
+                    bounds=([np.log(1e-3), top - 0.02, 0.3, -3.0],
+                            [np.log(0.74), 0.74, top, 8.0]),
                     absolute_sigma=True, label=label, max_nfev=max_nfev)
-        except FitError as exc:
-            reasons.append(str(exc).split(": ", 1)[-1])
-            continue
-        if best is None or r.chi2 < best.chi2:
-            best = r
-    if best is None:
-        raise FitError(f"{label}: no start converged ({'; '.join(sorted(set(reasons)))})")
     p, cov = best.params, best.covariance
     span = float(np.exp(p["log_span"]))
     p["phi_bar"] = p["phi_cp"] - span

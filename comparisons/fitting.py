@@ -103,9 +103,28 @@ def fit(model: Callable, x, y, yerr, p0: Sequence[float], names: Sequence[str],
     at_bound = [nm for nm, v, a, b in zip(names, sol.x, lo, hi, strict=True)
                 if np.isclose(v, a) or np.isclose(v, b)]
     report = {"message": sol.message, "nfev": int(sol.nfev), "cost": float(sol.cost),
+              "residuals": [float(v) for v in sol.fun],  # (y - model) / yerr per point
               "at_bound": at_bound, "p0": list(map(float, p0)), "absolute_sigma":
               absolute_sigma}
     return FitResult(label or getattr(model, "__name__", "model"),
                      dict(zip(names, map(float, sol.x), strict=True)),
                      dict(zip(names, map(float, err), strict=True)), n, chi2, chi2 / dof,
                      aic, bic, cov, report)
+
+
+def fit_best(model: Callable, x, y, yerr, starts: Sequence[Sequence[float]],
+             names: Sequence[str], label: str = "fit", **kwargs: Any) -> FitResult:
+    """:func:`fit` from several starting points; the lowest chi-square wins. Raises
+    :class:`FitError` naming why every start failed."""
+    best, reasons = None, []
+    for p0 in starts:
+        try:
+            r = fit(model, x, y, yerr, p0=p0, names=names, label=label, **kwargs)
+        except FitError as exc:
+            reasons.append(str(exc).split(": ", 1)[-1])
+            continue
+        if best is None or r.chi2 < best.chi2:
+            best = r
+    if best is None:
+        raise FitError(f"{label}: no start converged ({'; '.join(sorted(set(reasons)))})")
+    return best

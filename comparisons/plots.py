@@ -51,9 +51,11 @@ def mu_vs_I(df: pd.DataFrame, mu: dict[str, Any], out: Path) -> str:
     return _finish(fig, ax, out, "mu_vs_I.png")
 
 
-def mu_vs_Ihat(mu_hat: FitResult | Exception, df_sel: pd.DataFrame | None, out: Path
-               ) -> str | None:
-    from .models import gsh_mu_of_Ihat
+def mu_vs_Ihat(mu_hat: FitResult | Exception, df_sel: pd.DataFrame | None, out: Path,
+               mu_i: FitResult | Exception | None = None) -> str | None:
+    """mu_s against I_hat with gsh-mu, and the mu(I) fit of the same column evaluated at each
+    run's I (it is not a function of I_hat alone)."""
+    from .models import gsh_mu_of_Ihat, mu_of_I
 
     if not isinstance(mu_hat, FitResult) or df_sel is None:
         return None
@@ -63,7 +65,12 @@ def mu_vs_Ihat(mu_hat: FitResult | Exception, df_sel: pd.DataFrame | None, out: 
     ax.errorbar(i_hat, df_sel["mu_s"], yerr=df_sel["mu_s_err"], fmt="o", ms=4, label="DEM")
     grid = np.linspace(0, max(1.0, float(i_hat.max())), 100)
     ax.plot(grid, gsh_mu_of_Ihat(grid, *mu_hat.params.values()),
-            label=f"gsh-mu: mu1 {mu_hat.params['mu1']:.3f}, mu2 {mu_hat.params['mu2']:.3f}")
+            label=f"gsh-mu: mu1 {mu_hat.params['mu1']:.3f}, mu2 {mu_hat.params['mu2']:.3f} "
+                  f"(AIC {mu_hat.aic:.1f})")
+    if isinstance(mu_i, FitResult):
+        p = mu_i.params
+        ax.plot(i_hat, mu_of_I(df_sel["I"].to_numpy(), p["mu1"], p["mu2"], p["I0"]), "s",
+                mfc="none", label=f"mu(I) fit at each run (AIC {mu_i.aic:.1f})")
     ax.set_xlabel("I_hat = e_p v_s^2 / P")
     ax.set_ylabel("mu_s = sigma_s / P")
     return _finish(fig, ax, out, "mu_s_vs_Ihat.png")

@@ -28,7 +28,15 @@ from .compaction import fit_tapping
 from .cooling import fit_cessation
 from .fitting import FitResult
 from .kinetic import pressure_ratio
-from .rheology import density_independence, fit_mu, fit_mu_hat, fit_per_phi, phi_groups
+from .rheology import (
+    density_independence,
+    fit_mu,
+    fit_mu_hat,
+    fit_mu_I_on_mu_s,
+    fit_per_phi,
+    phi_groups,
+)
+from .selection import compare
 from .tables import write_table
 from .transients import fit_transients
 
@@ -46,6 +54,11 @@ def _value(r: Any, name: str, err: bool = False) -> float | None:
     return (r.errors if err else r.params)[name]
 
 
+def _preferred(gsh: Any, mu_i: Any) -> str | None:
+    ok = {k: v for k, v in (("gsh", gsh), ("mu_I", mu_i)) if isinstance(v, FitResult)}
+    return compare(ok)["preferred"] if len(ok) == 2 else next(iter(ok), None)
+
+
 def _rheology(df: pd.DataFrame, out: Path, reports: dict, summary: dict) -> list[str]:
     mu = fit_mu(df)
     per_phi = fit_per_phi(df)
@@ -53,6 +66,9 @@ def _rheology(df: pd.DataFrame, out: Path, reports: dict, summary: dict) -> list
     rows = [_row(r, reports, fit=name, convention="mu = tau/P") for name, r in
             list(mu["fits"].items()) + [("small_I_power", mu["alpha_fit"])]]
     rows.append(_row(mu_hat, reports, fit="gsh_mu_of_Ihat", convention="mu_s = sigma_s/P"))
+    mu_i_s = fit_mu_I_on_mu_s(df, mu_hat.report["run_ids"]) if isinstance(mu_hat, FitResult) \
+        else mu_hat
+    rows.append(_row(mu_i_s, reports, fit="mu_I_on_mu_s", convention="mu_s = sigma_s/P"))
     for row in per_phi:
         for part in ("bagnold", "pressure", "pressure_power", "shear", "shear_power"):
             rows.append(_row(row[part], reports, fit=part, phi=row["phi"],
@@ -79,7 +95,10 @@ def _rheology(df: pd.DataFrame, out: Path, reports: dict, summary: dict) -> list
         "n_runs": int(len(df)),
         "mu_hat": {"convention": "mu_s = sigma_s/P", "mu1": _value(mu_hat, "mu1"),
                    "mu1_err": _value(mu_hat, "mu1", True), "mu2": _value(mu_hat, "mu2"),
-                   "mu2_err": _value(mu_hat, "mu2", True)},
+                   "mu2_err": _value(mu_hat, "mu2", True),
+                   "aic_gsh_I_hat": mu_hat.aic if isinstance(mu_hat, FitResult) else None,
+                   "aic_mu_I": mu_i_s.aic if isinstance(mu_i_s, FitResult) else None,
+                   "preferred": _preferred(mu_hat, mu_i_s)},
         "density_independence": independence,
     }
     summary["bagnold"] = [{"phi": row["phi"], "n": row["bagnold"].params["n"],
@@ -88,11 +107,11 @@ def _rheology(df: pd.DataFrame, out: Path, reports: dict, summary: dict) -> list
     summary["kinetic_pressure"] = [
         {"run_id": r["run_id"], "phi": r["phi"], "I": r["I"], "ratio": r["ratio"],
          "ratio_err": r["ratio_err"]} for r in kin.to_dict("records")]
-    key = df["phi_target"].fillna(df["phi"]).round(2)
-    sel = df[key.isin([r["phi"] for r in per_phi if isinstance(r["pressure"], FitResult)])]
-    return tables + [p for p in (plots.mu_vs_I(df, mu, out), plots.mu_vs_Ihat(mu_hat, sel, out),
-                                 plots.stress_vs_vs2(df, per_phi, out), plots.tk_vs_vs(df, out))
-                     if p]
+    sel = df.set_index("run_id").loc[mu_hat.report["run_ids"]].reset_index() \
+        if isinstance(mu_hat, FitResult) else None
+    figures = (plots.mu_vs_I(df, mu, out), plots.mu_vs_Ihat(mu_hat, sel, out, mu_i_s),
+               plots.stress_vs_vs2(df, per_phi, out), plots.tk_vs_vs(df, out))
+    return tables + [p for p in figures if p]
 
 
 def _cooling(ces: pd.DataFrame, out: Path, reports: dict, summary: dict) -> list[str]:

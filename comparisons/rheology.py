@@ -150,4 +150,16 @@ def fit_mu_hat(df: pd.DataFrame, per_phi: list[dict[str, object]],
     if isinstance(r, FitResult):
         r.report["I_hat"] = i_hat.tolist()
         r.report["convention"] = "mu_s = sigma_s/P"
+        r.report["run_ids"] = g["run_id"].tolist()
     return r
+
+
+def fit_mu_I_on_mu_s(df: pd.DataFrame, run_ids: list[str]) -> FitResult | FitError:
+    """The mu(I) law on the same runs and the same column (``mu_s = sigma_s / P``) as the
+    gsh-mu fit in I_hat, so that the two can be compared by AIC."""
+    g = df[df["run_id"].isin(run_ids)]
+    x, y = g["I"].to_numpy(), g["mu_s"].to_numpy()
+    return _fit_or_error(mu_of_I, x, y, g["mu_s_err"].to_numpy(),
+                         p0=[float(y.min()), float(y.max()) + 0.1, float(np.median(x))],
+                         names=["mu1", "mu2", "I0"], bounds=([0, 0, 1e-8], [3, 5, 100]),
+                         absolute_sigma=False, label="mu_s=mu(I)")

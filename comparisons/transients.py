@@ -28,7 +28,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from .fitting import FitError, FitResult, fit
+from .fitting import FitError, FitResult, fit_best
 
 B_OVER_A = 5.0 / 3.0
 
@@ -85,23 +85,15 @@ def fit_transient(strain, P, sigma_s, B: float, label="3b-6") -> FitResult:
     delta_c = (max(p_c, 1e-12) / B) ** (2 / 3)
     u_c = s_c * B_OVER_A / (2 * B * np.sqrt(delta_c))
     d0 = float(np.clip(max(P[0], 0.0) / max(p_c, 1e-12), 0.0, 5.0)) ** (2 / 3)
-    best, reasons = None, []
-    for log_L1, ratio in ((0.0, 3.0), (1.0, 2.0), (-1.0, 5.0)):
-        try:
-            r = fit(model, x, y, err, p0=[np.log(delta_c), np.log(max(u_c, 1e-12)), d0, log_L1,
-                                          ratio],
+    first = [np.log(delta_c), np.log(max(u_c, 1e-12)), d0]
+    best = fit_best(model, x, y, err,
+                    starts=[first + [lg, ratio] for lg, ratio in ((0.0, 3.0), (1.0, 2.0),
+                                                                  (-1.0, 5.0))],
                     names=["log_Delta_c", "log_u_c", "Delta0_over_Delta_c", "log_L1",
                            "L_over_L1"],
                     bounds=([np.log(1e-12), np.log(1e-14), 0.0, np.log(1e-3), 1.01],
                             [np.log(0.5), np.log(1.0), 20.0, np.log(1e3), 1e3]),
                     absolute_sigma=True, label=label)
-        except FitError as exc:
-            reasons.append(str(exc).split(": ", 1)[-1])
-            continue
-        if best is None or r.chi2 < best.chi2:
-            best = r
-    if best is None:
-        raise FitError(f"{label}: no start converged ({'; '.join(sorted(set(reasons)))})")
     for log_name, name in (("log_Delta_c", "Delta_c"), ("log_u_c", "u_c"),
                            ("log_L1", "lambda1_f")):
         best.params[name] = float(np.exp(best.params[log_name]))

@@ -85,6 +85,15 @@ def _log_a(log_delta, phi_lp, phi_cp, p_over_b0):
     return np.log(10.0 * (phi_cp - pb) / phi) + log_w + log_1mw - log_delta, phi
 
 
+def _start(phi_lp: float, phi_cp: float, phi0: float, p_over_b0: float) -> tuple[float, float]:
+    """``(phi_bar, ln Delta_0)``; refuses a start outside ``phi_bar < phi0 < phi_cp``."""
+    pb = phi_bar(phi_lp, phi_cp)
+    if not pb < phi0 < phi_cp:
+        raise ValueError(f"phi0 = {phi0:g} outside phi_bar = {pb:.4g} < phi0 < phi_cp = "
+                         f"{phi_cp:g}")
+    return pb, float(np.log(delta_at_rest(phi0, phi_lp, phi_cp, p_over_b0)))
+
+
 def packing_after_taps(n, phi_lp: float, phi_cp: float, phi0: float, kappa: float,
                        p_over_b0: float, points: int = 2001):
     """``phi(n)`` after ``n`` taps of dose ``kappa``, from ``phi(0) = phi0`` at rest pressure
@@ -106,11 +115,7 @@ def packing_after_taps(n, phi_lp: float, phi_cp: float, phi0: float, kappa: floa
     concave inverse-log law.
     """
     n = np.asarray(n, dtype=float)
-    pb = phi_bar(phi_lp, phi_cp)
-    if not pb < phi0 < phi_cp:
-        raise ValueError(f"phi0 = {phi0:g} outside phi_bar = {pb:.4g} < phi0 < phi_cp = "
-                         f"{phi_cp:g}")
-    log_d0 = float(np.log(delta_at_rest(phi0, phi_lp, phi_cp, p_over_b0)))
+    pb, log_d0 = _start(phi_lp, phi_cp, phi0, p_over_b0)
     log_d_star = (math.log(p_over_b0) - EXP_B * 60.0) / 1.5
     log_d_end = max(log_d0 - kappa * float(n.max(initial=0.0)), log_d_star)
     grid = np.linspace(log_d0, min(log_d_end, log_d0 - 1e-9), points)
@@ -127,11 +132,7 @@ def packing_after_taps_ode(n, phi_lp: float, phi_cp: float, phi0: float, kappa: 
     (LSODA); slower, kept as the independent reference for the quadrature.
     """
     n = np.asarray(n, dtype=float)
-    pb = phi_bar(phi_lp, phi_cp)
-    if not pb < phi0 < phi_cp:
-        raise ValueError(f"phi0 = {phi0:g} outside phi_bar = {pb:.4g} < phi0 < phi_cp = "
-                         f"{phi_cp:g}")
-    log_d0 = float(np.log(delta_at_rest(phi0, phi_lp, phi_cp, p_over_b0)))
+    pb, log_d0 = _start(phi_lp, phi_cp, phi0, p_over_b0)
 
     def rhs(_t, y):
         return [kappa * relaxation_rate(float(y[0]), phi_lp, phi_cp, p_over_b0)]

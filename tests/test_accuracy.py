@@ -102,3 +102,28 @@ def test_sweep_target_extends_every_replica_until_its_error_is_met(tmp_path):
     runs, _ = _replicas(tmp_path, f"mu={target}")
     assert (runs["mu_err"] <= target).all() and np.isfinite(runs["mu"]).all()
     assert runs["mu"].std(ddof=1) <= 1.5 * target
+
+
+def test_accuracy_study_settings_validate_and_findings_read_the_table():
+    import pandas as pd
+
+    from workbench.pipeline.accuracy import BASE, findings, knob_cases
+
+    for settings in knob_cases().values():
+        assert len(settings) >= 4
+        for _, over in settings:
+            load_scene("ci-shear", {**BASE, **over})  # every setting is a valid scene
+    # a synthetic table: err ~ cost^-1/2 for one knob, flat for the other
+    rows = []
+    for knob, errs, zs in (("a", [0.04, 0.02, 0.01], [5.0, 1.0, 0.0]),
+                           ("b", [0.01, 0.01, 0.01], [0.5, 3.0, 0.0])):
+        for i, (e, z) in enumerate(zip(errs, zs, strict=True)):
+            rows.append({"knob": knob, "value": float(i), "reference": i == 2,
+                         "cpu_s": 4.0**i, "mu_err_rel": e,
+                         **{f"{k}_z": z for k in ("mu", "P", "T_k", "phi")}})
+    f = findings(pd.DataFrame(rows))
+    assert f["per_knob"]["a"]["slope_err_mu_vs_cost"] == pytest.approx(-0.5)
+    assert f["per_knob"]["a"]["converged_from"] == 1.0  # |z| < 2 from setting 1 on
+    assert f["per_knob"]["b"]["converged_from"] is None  # setting 1 is 3 sigma off
+    assert f["per_knob"]["b"]["mu_error_saturates_from"] == 0.0
+    assert f["cheapest_accuracy"] == "a"

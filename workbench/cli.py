@@ -260,6 +260,21 @@ def cmd_status(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_bench(args: argparse.Namespace) -> int:
+    from .pipeline import accuracy
+
+    out = Path(args.out)
+    report = accuracy.run_study(Path(args.runs), jobs=args.jobs)
+    report["target"] = accuracy.target_comparison(Path(args.runs))
+    data, md = accuracy.extra_sections(out)
+    report.update(data)
+    report["extra_markdown"] = md
+    for path in accuracy.write_report(report, out):
+        print(f"wrote {path}")
+    print((out / "accuracy_cost.md").read_text())
+    return 0
+
+
 def cmd_presets(args: argparse.Namespace) -> int:
     import tomllib
 
@@ -333,6 +348,13 @@ def build_parser() -> argparse.ArgumentParser:
     st.add_argument("runs", nargs="?", default="runs")
     st.add_argument("--json", action="store_true")
     st.set_defaults(func=cmd_status)
+
+    b = sub.add_parser("bench", help="measured studies: 'accuracy' (what accuracy costs)")
+    b.add_argument("study", choices=["accuracy"])
+    b.add_argument("--out", default="accuracy", help="report folder (default accuracy/)")
+    b.add_argument("--runs", default="runs/accuracy", help="runs directory of the study")
+    b.add_argument("--jobs", type=int, default=2)
+    b.set_defaults(func=cmd_bench)
 
     ls = sub.add_parser("presets", help="list the bundled scene presets")
     ls.set_defaults(func=cmd_presets)

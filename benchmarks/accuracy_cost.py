@@ -1,0 +1,25 @@
+"""What accuracy costs: the DEM accuracy-cost study, replicas, target-accuracy against fixed
+length, with the CG-width and GSH-solver results of the other benchmarks (run them first).
+
+``python -m benchmarks accuracy_cost`` (about 3 minutes on 2 cores); the same as
+``workbench bench accuracy --out benchmarks/results``.
+"""
+
+from __future__ import annotations
+
+from workbench.pipeline.accuracy import extra_sections, run_study, target_comparison, write_report
+
+from .common import RESULTS, machine
+
+
+def main() -> None:
+    runs = RESULTS / "runs" / "accuracy"
+    report = run_study(runs, jobs=2)
+    report["target"] = target_comparison(runs)
+    report["machine"] = machine()
+    data, md = extra_sections(RESULTS)
+    report.update(data)
+    report["extra_markdown"] = md
+    for path in write_report(report, RESULTS):
+        print(f"wrote {path}")
+    print((RESULTS / "accuracy_cost.md").read_text())
