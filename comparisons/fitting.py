@@ -93,7 +93,8 @@ def fit(model: Callable, x, y, yerr, p0: Sequence[float], names: Sequence[str],
         cov = cov * max(1.0, chi2 / dof)
     elif not absolute_sigma:
         cov = cov * chi2 / dof
-    err = np.sqrt(np.diag(cov))
+    with np.errstate(invalid="ignore"):  # a negative variance is caught just below
+        err = np.sqrt(np.diag(cov))
     if not np.all(np.isfinite(err)):
         raise FitError(f"{label or 'fit'}: undefined standard errors")
     n = len(y)
