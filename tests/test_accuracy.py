@@ -127,3 +127,46 @@ def test_accuracy_study_settings_validate_and_findings_read_the_table():
     assert f["per_knob"]["b"]["converged_from"] is None  # setting 1 is 3 sigma off
     assert f["per_knob"]["b"]["mu_error_saturates_from"] == 0.0
     assert f["cheapest_accuracy"] == "a"
+
+
+@pytest.mark.liggghts
+def test_pressure_controlled_run_extends_and_keeps_its_load(tmp_path):
+    """Reference: the applied load. The rigid, loaded top wall is rebuilt from each restart;
+    the wall stress over all segments must still equal the 200 Pa load."""
+    scene = load_scene("shear-pressure", {"protocol.strain": 4.0, "protocol.steady_strain": 1.0,
+                                          "outputs.frames": 30})
+    s = run_to_target(plan_job(scene, root=tmp_path), [parse_target("P=2%")], max_strain=40)
+    assert s["target"]["reached"] and s["target"]["extensions"] >= 1
+    assert s["P_err"] <= 0.02 * s["P"]
+    assert abs(s["sigma_yy_wall"] - 200.0) < 3 * s["sigma_yy_wall_err"]
+
+
+@pytest.mark.liggghts
+def test_an_extension_killed_midway_is_run_again_without_double_counting(tmp_path):
+    import json
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    out = tmp_path / "job"
+    cmd = [sys.executable, "-m", "workbench", "run", "ci-shear", "--out", str(out),
+           "--target", "mu=0.003", "--max-strain", "60"] + \
+        [f"--set={k}={v}" for k, v in SHORT.items()]
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.time() + 300
+    while time.time() < deadline and not (out / "screen.extend1.txt").exists():
+        time.sleep(0.1)
+    time.sleep(1.0)  # LIGGGHTS is inside extension 1
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+    plan = json.loads((out / "plan.json").read_text())
+    assert len(plan["segments"]) == 1  # the killed extension was never recorded
+    assert main(["run", "ci-shear", "--out", str(out), "--target", "mu=0.003",
+                 "--max-strain", "60"] + [f"--set={k}={v}" for k, v in SHORT.items()]) == 0
+    plan = json.loads((out / "plan.json").read_text())
+    s = json.loads((out / "summary.json").read_text())
+    window = sum(seg["steps"] for seg in plan["segments"])
+    assert window == plan["step_steady_end"] - plan["step_steady_start"]
+    assert s["target"]["reached"] and s["mu_err"] <= 0.003
+    assert s["n_frames"] in (window // plan["dump_every"], window // plan["dump_every"] + 1)

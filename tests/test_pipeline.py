@@ -114,14 +114,17 @@ def test_status_lists_states_and_spots_interrupted_jobs(tmp_path):
 
     host = socket.gethostname()
     for name, st in (("a-1", {"state": "finished"}), ("b-2", {"state": "failed", "error": "boom"}),
-                     ("c-3", {"state": "running", "pid": 2**22 + 12345, "host": host})):
+                     ("c-3", {"state": "running", "pid": 2**22 + 12345, "host": host}),
+                     ("d-4", {"state": "finished", "extending": 1, "pid": 2**22 + 12346})):
         (tmp_path / name).mkdir()
         (tmp_path / name / "status.json").write_text(json.dumps({"host": host, **st}))
-    (tmp_path / "a-1" / "summary.json").write_text("{}")
+    for name in ("a-1", "d-4"):
+        (tmp_path / name / "summary.json").write_text("{}")
     states = {r["job"]: r["state"] for r in job_states(tmp_path)}
-    assert states == {"a-1": "finished", "b-2": "failed", "c-3": "interrupted"}
+    assert states == {"a-1": "finished", "b-2": "failed", "c-3": "interrupted",
+                      "d-4": "interrupted"}
     text = format_states(job_states(tmp_path))
-    assert text.splitlines()[0] == "1 failed, 1 finished, 1 interrupted" and "boom" in text
+    assert text.splitlines()[0] == "1 failed, 1 finished, 2 interrupted" and "boom" in text
 
 
 # --- real sweeps -------------------------------------------------------------------------

@@ -2,8 +2,8 @@
 
 States come from each ``status.json`` (created, running, finished, failed). A job recorded as
 ``running`` on this host whose process no longer exists is shown as ``interrupted`` (a killed
-sweep); the next sweep runs it again. A finished status without ``summary.json`` is also
-``interrupted``.
+sweep); the next sweep runs it again. A finished status without ``summary.json``, or one whose
+extension towards a target (``extending``) was killed, is also ``interrupted``.
 """
 
 from __future__ import annotations
@@ -42,6 +42,9 @@ def job_states(runs: str | Path) -> list[dict[str, Any]]:
             state = "interrupted"
         if state == "finished" and not (status_file.parent / "summary.json").exists():
             state = "interrupted"
+        if state == "finished" and st.get("extending") is not None and here \
+                and not _alive(st.get("pid")):
+            state = "interrupted"  # an extension towards a target was killed; it reruns
         rows.append({"job": status_file.parent.name, "state": state,
                      "scene": st.get("scene"), "kind": st.get("kind"),
                      "updated": st.get("updated"), "host": st.get("host"),

@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import json
 import math
+import os
 import time
 from typing import Any
 
@@ -109,12 +110,15 @@ def run_to_target(job: Job, targets: list[tuple[str, float, bool]],
             "k": k, "steps": extra, "restart": plan["segments"][-1]["restart"]})
         deck = f"in.extend{k}"
         atomic_write(job.path / deck, rendered.files[deck])
-        job.dir.set_state("running", extension=k)
+        # the job stays "finished" (its segments so far are complete and summarised): a kill
+        # during this extension loses only this extension, which the next call runs again
+        job.dir.set_state("finished", extending=k, pid=os.getpid())
         try:
             result = run_process(profile.command(deck, log=f"log.extend{k}"), job.path,
                                  screen_file=f"screen.extend{k}.txt", timeout=timeout)
         except BaseException as exc:
-            job.dir.set_state("finished", extension_failed=f"{type(exc).__name__}: {exc}"[:500])
+            job.dir.set_state("finished", extending=None,
+                              extension_failed=f"{type(exc).__name__}: {exc}"[:500])
             raise
         seg = dict(rendered.plan, wall_time_s=result.wall_time_s)
         plan["segments"].append(seg)
@@ -124,7 +128,8 @@ def run_to_target(job: Job, targets: list[tuple[str, float, bool]],
         base = {k2: summary[k2] for k2 in ("scene", "hash", "job_dir", "wall_time_s", "np",
                                            "liggghts") if k2 in summary}
         summary = {**summarize_shear(job.path, plan), **base, "cached": False}
-        job.dir.set_state("finished", extensions=k)
+        atomic_write_json(job.path / "summary.json", summary)
+        job.dir.set_state("finished", extensions=k, extending=None)
     wall_total = summary.get("wall_time_s", 0.0) + sum(
         seg.get("wall_time_s", 0.0) for seg in plan["segments"][1:])
     window = sum(seg["steps"] for seg in plan["segments"])
