@@ -281,3 +281,40 @@ def test_dask_localcluster_sweep_equals_the_local_pool(reference, tiny_file, tmp
             ex.close()
     assert summary["jobs_run"] == 4 and summary["jobs_failed"] == 0
     pd.testing.assert_frame_equal(_table(summary), _table(reference[0]))
+
+
+def test_cluster_file_builds_the_jobqueue_cluster_it_describes(tmp_path, monkeypatch):
+    """No Slurm here: a stand-in dask_jobqueue records what the executor asks of it."""
+    import types
+
+    from workbench.pipeline.executors import jobqueue_cluster
+
+    made = {}
+
+    class FakeSLURMCluster:
+        def __init__(self, **options):
+            made["options"] = options
+
+        def scale(self, jobs):
+            made["jobs"] = jobs
+
+    monkeypatch.setitem(sys.modules, "dask_jobqueue",
+                        types.SimpleNamespace(SLURMCluster=FakeSLURMCluster))
+    f = tmp_path / "slurm.toml"
+    f.write_text('type = "slurm"\njobs = 4\n[options]\ncores = 16\nprocesses = 16\n'
+                 'memory = "64GB"\nwalltime = "02:00:00"\n')
+    cluster = jobqueue_cluster(f)
+    assert isinstance(cluster, FakeSLURMCluster)
+    assert made == {"options": {"cores": 16, "processes": 16, "memory": "64GB",
+                                "walltime": "02:00:00"}, "jobs": 4}
+
+
+@pytest.mark.liggghts
+@pytest.mark.mpi
+def test_mpi_ranks_inside_sweep_jobs(tmp_path, use_wrapper):
+    """--np 2 runs each job as mpirun -np 2; the job records it and the sweep succeeds."""
+    sw = sweep_from_mapping({"base": "ci-shear", "set": TINY})
+    out = run_sweep(sw, runs=tmp_path, jobs=1, np=2, progress=False, fit=False)
+    assert out["jobs_run"] == 1 and out["jobs_failed"] == 0
+    status = json.loads((Path(out["jobs"][0]["path"]) / "status.json").read_text())
+    assert status["np"] == 2 and "mpirun" in " ".join(status["command"])
