@@ -111,3 +111,42 @@ def load(results: str | Path) -> pd.DataFrame:
     if path.suffix == ".parquet":
         return check(pd.read_parquet(path))
     raise TableError(f"{results}: not a runs directory, .csv or .parquet file")
+
+
+def replica_means(df: pd.DataFrame) -> tuple[pd.DataFrame, int]:
+    """One row per group of seeded replicas (``replica_group``, 2 or more runs): the mean of
+    each column, with the error ``max(std / sqrt(n), mean(err) / sqrt(n))`` -- the replicas'
+    spread where it exceeds what the block errors predict (it does for P, T_k and phi, whose
+    seeds differ by their walls), the block errors otherwise. Runs without replicas are kept
+    as they are. Returns the table and the number of groups averaged.
+
+    >>> t = pd.DataFrame({"replica_group": ["g", "g", "h"], "run_id": ["a", "b", "c"],
+    ...                   "kind": "simple_shear", "P": [90.0, 110.0, 50.0],
+    ...                   "P_err": [1.0, 1.0, 2.0]})
+    >>> out, n = replica_means(t)
+    >>> n, out["P"].tolist(), [round(float(v), 6) for v in out["P_err"]]
+    (1, [100.0, 50.0], [10.0, 2.0])
+    """
+    if "replica_group" not in df or df["replica_group"].isna().all():
+        return df, 0
+    rows, averaged = [], 0
+    for _, g in df.groupby("replica_group", sort=False):
+        if len(g) < 2:
+            rows.append(g.iloc[0].to_dict())
+            continue
+        averaged += 1
+        row = g.iloc[0].to_dict()
+        n = len(g)
+        row["run_id"] = "+".join(g["run_id"])
+        for col in g.columns:
+            if col.endswith("_err") or col in ("run_id", "replica_group") or \
+                    not pd.api.types.is_numeric_dtype(g[col]) or \
+                    pd.api.types.is_bool_dtype(g[col]):
+                continue
+            row[col] = float(g[col].mean())
+            if f"{col}_err" in g:
+                spread = float(g[col].std(ddof=1)) / np.sqrt(n)
+                row[f"{col}_err"] = max(spread, float(g[f"{col}_err"].mean()) / np.sqrt(n))
+        row["n_replicas"] = n
+        rows.append(row)
+    return pd.DataFrame(rows), averaged

@@ -24,6 +24,7 @@ from typing import Any
 import pandas as pd
 
 from . import plots
+from .columns import replica_means
 from .compaction import fit_tapping
 from .cooling import fit_cessation
 from .fitting import FitResult
@@ -168,6 +169,8 @@ def run_fits(df: pd.DataFrame | None, out: str | Path, tapping: pd.DataFrame | N
     files: list[str] = []
     if df is not None:
         df.to_csv(out / "results.csv", index=False)
+        # seeded replicas enter the fits as one point each, with the replicas' spread as error
+        df, summary["replica_groups_averaged"] = replica_means(df)
         files += _rheology(df, out, reports, summary)
     if cessation is not None:
         files += _cooling(cessation, out, reports, summary)

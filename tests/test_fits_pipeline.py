@@ -100,3 +100,29 @@ def test_fit_on_real_cessation_and_tapping_runs(run_preset, runs_root, tmp_path,
         assert len(table) >= 1 and ("aic" in table.columns or "error" in table.columns)
     for plot in ("T_k_cessation.png", "phi_vs_taps.png"):
         assert (out / plot).exists()
+
+
+def test_seeded_replicas_enter_the_fits_as_one_point_with_their_spread(tmp_path, capsys):
+    base = synthetic_table(n=12, seed=3)
+    rng = np.random.default_rng(4)
+    reps = []
+    for k in range(3):  # three seeds per point, scattered by 5 % (block errors say 1 %)
+        t = base.copy()
+        t["run_id"] = t["run_id"] + f"s{k}"
+        t["replica_group"] = base["run_id"]
+        t["P"] = t["P"] * (1 + 0.05 * rng.normal(size=len(t)))
+        reps.append(t)
+    table = pd.concat(reps, ignore_index=True)
+    path = tmp_path / "results.csv"
+    table.to_csv(path, index=False)
+    assert main(["fit", str(path), "--out", str(tmp_path / "fits"), "--json"]) == 0
+    summary = json.loads(capsys.readouterr().out)
+    assert summary["replica_groups_averaged"] == 12
+    assert summary["rheology"]["n_runs"] == 12
+    from comparisons.columns import replica_means
+
+    avg, _ = replica_means(check(table))
+    g = table[table["replica_group"] == base["run_id"][0]]
+    row = avg[avg["replica_group"] == base["run_id"][0]].iloc[0]
+    # the spread of the seeds, not the 1 % block errors, sets the error of the mean
+    assert row["P_err"] == pytest.approx(g["P"].std(ddof=1) / np.sqrt(3))
