@@ -197,8 +197,14 @@ def print_fits(summary: dict[str, Any], out=sys.stdout) -> None:
         if t["lambda_f"] is not None:
             print(f"3b-6 (phi {t['phi']:.3f}): lambda f = {pm(t['lambda_f'], t['lambda_f_err'])}"
                   f", lambda1 f = {pm(t['lambda1_f'], t['lambda1_f_err'])}", file=out)
-    print("  tables: " + ", ".join(summary["tables"]), file=out)
-    print("  plots: " + ", ".join(summary["plots"]), file=out)
+    tables = summary["tables"]
+    if tables:
+        folder = Path(tables[0]).parent
+        names = sorted({Path(t).stem for t in tables if t.endswith(".csv")})
+        print(f"  tables (csv, md, tex) in {folder}: {', '.join(names)}; fit reports: "
+              "fit_reports.json", file=out)
+    if summary["plots"]:
+        print(f"  plots: {', '.join(Path(p).name for p in summary['plots'])}", file=out)
 
 
 def print_sweep(summary: dict[str, Any], out=sys.stdout) -> None:
