@@ -135,6 +135,36 @@ class CoarseGrainer:
         return {"contact_stress": stress, "contact_density": psi @ np.ones(len(xi))}
 
 
+VOIGT_INDEX = ((0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2))
+
+
+def voigt_to_tensor(v: np.ndarray) -> np.ndarray:
+    """LIGGGHTS's six per-atom components (xx, yy, zz, xy, xz, yz) -> (n, 3, 3)."""
+    v = np.asarray(v, dtype=float)
+    t = np.empty((len(v), 3, 3))
+    for k, (i, j) in enumerate(VOIGT_INDEX):
+        t[:, i, j] = t[:, j, i] = v[:, k]
+    return t
+
+
+def atom_stress_fields(cg: CoarseGrainer, pos: np.ndarray, atom_stress: np.ndarray
+                       ) -> dict[str, np.ndarray]:
+    """Contact stress from LIGGGHTS's per-atom virial (``compute stress/atom pair``, Pa m^3,
+    tension positive, six Voigt components): ``p = -sum_i S_i phi_i``, each particle's share
+    at its centre. For a box average it is the contact stress of the box exactly (up to the
+    contacts that cross its faces); for profiles it lacks the line integral along branches
+    (use :meth:`CoarseGrainer.contact_fields` for momentum-balanced profiles).
+
+    >>> cg = CoarseGrainer(Coordinates((1.0, 2.0, 1.0), (True, True, True)))
+    >>> s = np.array([[-2.0, -2.0, -2.0, 1.0, 0.0, 0.0]] * 3)   # three atoms
+    >>> p = atom_stress_fields(cg, np.zeros((3, 3)), s)["contact_stress"][0]
+    >>> float(p[0, 0]), float(p[0, 1])
+    (3.0, -1.5)
+    """
+    w = cg._weights(pos)
+    return {"contact_stress": -np.einsum("pi,iab->pab", w, voigt_to_tensor(atom_stress))}
+
+
 def invariants(p: np.ndarray) -> dict[str, np.ndarray]:
     """``P, tau = -p_xy, sigma_s = |p*|`` of pressure tensors (..., 3, 3)."""
     P = np.trace(p, axis1=-2, axis2=-1) / 3.0

@@ -9,8 +9,10 @@ Conventions (SI):
   component ``sigma_s = sqrt(2) tau``. ``mu = tau / P`` and ``mu_s = sigma_s / P`` are both
   reported; they are never interchanged.
 * Averages are over the **central slab** (the middle third of the integrated grains), by
-  grain centre. The contact part is ``-sum(stress/atom pair) / V_slab`` from LIGGGHTS's
-  per-atom virial; the kinetic part ``sum m dv dv / V_slab`` uses the velocity fluctuation
+  grain centre: a box average of the coarse-graining library (``workbench.cg``) over the slab.
+  The contact part is ``-sum(stress/atom pair) / V_slab`` from LIGGGHTS's per-atom virial
+  (``workbench.cg.atom_stress_fields``); the kinetic part ``sum m dv dv / V_slab``
+  (``CoarseGrainer.particle_fields``) uses the velocity fluctuation
   ``dv`` about the mean flow, whose x component is a mass-weighted linear fit ``a + b y``
   across the slab in each frame (``b`` is the measured bulk shear rate).
 * ``T_k = sum m |dv|^2 / (3 sum m)`` (m^2/s^2): the translational velocity variance per unit
@@ -37,6 +39,8 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from workbench.cg import CoarseGrainer, Coordinates, atom_stress_fields
+
 from .dumps import iter_frames, read_ids
 from .stats import block_average
 from .volumes import sphere_bins_volume, sphere_slab_volume
@@ -50,11 +54,6 @@ def read_series(path: Path, columns: list[str]) -> pd.DataFrame:
     if data.shape[1] != len(columns):
         raise ValueError(f"{path}: {data.shape[1]} columns, expected {len(columns)}")
     return pd.DataFrame(data, columns=columns)
-
-
-def _tensor_from_voigt(v: np.ndarray) -> np.ndarray:
-    xx, yy, zz, xy, xz, yz = v
-    return np.array([[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]])
 
 
 def stress_invariants(p: np.ndarray) -> tuple[float, float, float]:
@@ -83,22 +82,30 @@ def _frame_measure(frame, wall: set[int] | np.ndarray, plan: dict[str, Any], edg
 
     sel = bulk & (y >= y1) & (y < y2)
     ms, ys = m[sel], y[sel]
+    pos = np.stack([frame["x"][sel], ys, frame["z"][sel]], axis=1)
     vel = np.stack([frame["vx"][sel], frame["vy"][sel], frame["vz"][sel]], axis=1)
     wsum = ms.sum()
     yc = float(np.sum(ms * ys) / wsum)
     dy = ys - yc
     slope = float(np.sum(ms * dy * vel[:, 0]) / np.sum(ms * dy * dy))
     mean = np.sum(ms[:, None] * vel, axis=0) / wsum
-    dv = vel - mean
-    dv[:, 0] -= slope * dy
+
+    def mean_flow(p: np.ndarray) -> np.ndarray:
+        u = np.repeat(mean[None, :], len(p), axis=0)
+        u[:, 0] += slope * (p[:, 1] - yc)
+        return u
+
+    # the central slab as a box average of the coarse-graining library (Heaviside in y)
+    cg = CoarseGrainer(Coordinates((lx, y2 - y1, lz), (True, False, True)))
+    fields = cg.particle_fields(pos, vel, ms, frame["radius"][sel], mean_velocity=mean_flow)
     out["shear_rate"] = slope
-    out["T_k"] = float(np.sum(ms[:, None] * dv * dv) / (3 * wsum))
-    p_kin = np.einsum("i,ia,ib->ab", ms, dv, dv) / v_slab
+    out["T_k"] = float(fields["T_k"][0])
+    p_kin = fields["kinetic_stress"][0]
     out.update({f"pkin_{c}": float(p_kin[i, j]) for c, (i, j) in
                 zip(VOIGT, [(0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2)], strict=True)})
     if "c_sp[1]" in frame.columns:
-        s = np.stack([frame[f"c_sp[{k}]"][sel] for k in range(1, 7)], axis=0).sum(axis=1)
-        p_con = -_tensor_from_voigt(s) / v_slab
+        atom = np.stack([frame[f"c_sp[{k}]"][sel] for k in range(1, 7)], axis=1)
+        p_con = atom_stress_fields(cg, pos, atom)["contact_stress"][0]
         p = p_con + p_kin
         pressure, tau, sigma_s = stress_invariants(p)
         out.update(P=pressure, tau=tau, sigma_s=sigma_s, P_contact=float(np.trace(p_con) / 3),
@@ -186,7 +193,7 @@ def summarize_shear(workdir: Path, plan: dict[str, Any]) -> dict[str, Any]:
                                             "syy", "sxy")}
         acc["frames"] = np.zeros(1)
         rows = []
-        required = ["id", "y", "vx", "vy", "vz", "radius", "mass"]
+        required = ["id", "x", "y", "z", "vx", "vy", "vz", "radius", "mass"]
         last = -1
         for seg in segments:  # an extension's first snapshot repeats the previous last one
             for frame in iter_frames(workdir / seg["particles"], required=required):
