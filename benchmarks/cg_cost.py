@@ -55,12 +55,19 @@ def main() -> None:
                               CoarseGrainer(Coordinates(lengths, (True, False, True))),
                               contacts_path=jd / "dump.contacts", exclude_ids=walls).run()
     box_wall = time.perf_counter() - t0
+    t0 = time.perf_counter()  # the same box average with the workbench's own particle reader
+    CoarseGrainedStress(ParticleFrames(jd / "dump.particles", dt=plan["dt"], reader="numpy"),
+                        CoarseGrainer(Coordinates(lengths, (True, False, True))),
+                        contacts_path=jd / "dump.contacts", exclude_ids=walls).run()
+    box_wall_np = time.perf_counter() - t0
     n_frames = len(box.results.steps)
     n_part = plan["n_particles"]
     n_contacts = sum(1 for _ in open(jd / "dump.contacts")) / n_frames - 9
     dem = summary["wall_time_s"]
     prof = next(r for r in rows if r["width_d"] == 1.0)
     cost = {"dem_wall_s": dem, "box_cg_wall_s": box_wall, "profile_cg_wall_s": prof["cg_wall_s"],
+            "box_cg_wall_s_numpy_reader": box_wall_np,
+            "ratio_box_cg_to_dem_numpy_reader": box_wall_np / dem,
             "ratio_box_cg_to_dem": box_wall / dem, "ratio_profile_cg_to_dem":
             prof["cg_wall_s"] / dem, "particle_frames_per_s_box": n_part * n_frames / box_wall,
             "contact_frames_per_s_box": n_contacts * n_frames / box_wall,
@@ -75,7 +82,9 @@ def main() -> None:
               f"{r['P_slab']:.1f} | {r['cg_wall_s']:.2f} |" for r in rows]
     lines += ["", f"DEM wall time {dem:.2f} s; box-average CG {box_wall:.2f} s "
               f"(ratio {cost['ratio_box_cg_to_dem']:.2f}); profile CG {prof['cg_wall_s']:.2f} s "
-              f"(ratio {cost['ratio_profile_cg_to_dem']:.2f}); target ratio 0.05.",
+              f"(ratio {cost['ratio_profile_cg_to_dem']:.2f}); target ratio 0.05. "
+              f"Box average with the numpy particle reader instead of MDAnalysis: "
+              f"{box_wall_np:.2f} s (ratio {cost['ratio_box_cg_to_dem_numpy_reader']:.2f}).",
               f"Throughput: {cost['particle_frames_per_s_box']:.3g} particle-frames/s and "
               f"{cost['contact_frames_per_s_box']:.3g} contact-frames/s (box), "
               f"{cost['particle_frames_per_s_profile']:.3g} particle-frames/s (profile)."]

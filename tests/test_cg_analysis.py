@@ -59,3 +59,27 @@ def test_run_summary_carries_cg_profiles_when_contacts_are_dumped(run):
     assert {"y_m", "P", "tau", "volume_fraction", "coordination", "P_err"} <= set(prof.columns)
     assert s["P_cg"] == pytest.approx(s["P"], rel=0.05)
     assert s["tau_cg"] == pytest.approx(s["tau"], rel=0.05)
+
+
+def test_numpy_particle_reader_gives_the_mdanalysis_frames(run, tmp_path):
+    """Reference: MDAnalysis's LAMMPSDUMP reader (float32 positions) on the same dump."""
+    s, plan = run
+    path = f"{s['job_dir']}/dump.particles"
+    mda_frames = ParticleFrames(path, dt=plan["dt"])
+    np_frames = ParticleFrames(path, dt=plan["dt"], reader="numpy")
+    assert len(np_frames) == len(mda_frames) > 5
+    for a, b in zip(mda_frames.frames(1, None, 3), np_frames.frames(1, None, 3), strict=True):
+        assert a.step == b.step and np.array_equal(a.ids, b.ids)
+        assert np.allclose(a.pos, b.pos, rtol=1e-6, atol=0)   # float32 against float64
+        assert np.allclose(a.vel, b.vel, rtol=1e-6, atol=1e-12)
+        assert np.array_equal(a.extra["mass"].astype(np.float32),
+                              b.extra["mass"].astype(np.float32))
+    with pytest.raises(ValueError, match="reader"):
+        ParticleFrames(path, dt=plan["dt"], reader="fast")
+    # the chunked frame count survives a marker split across chunks
+    from workbench.cg.readers import _count_frames
+
+    text = ("ITEM: TIMESTEP\n1\n" * 5).encode()
+    f = tmp_path / "d"
+    f.write_bytes(text)
+    assert _count_frames(f) == 5 == _count_frames(f, chunk=7)  # markers cut by every chunk

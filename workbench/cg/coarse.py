@@ -100,7 +100,9 @@ class CoarseGrainer:
         else:
             u = mean_velocity(pos)
         dv = vel - u
-        kin = np.einsum("pi,i,ia,ib->pab", w, mass, dv, dv)
+        # (P, n) @ (n, 9): one matrix product (BLAS) instead of a four-index einsum
+        kin = (w @ (mass[:, None] * (dv[:, :, None] * dv[:, None, :]).reshape(-1, 9))
+               ).reshape(-1, 3, 3)
         with np.errstate(invalid="ignore", divide="ignore"):
             tk = np.trace(kin, axis1=1, axis2=2) / (3.0 * rho)
         out = {"density": rho, "volume_fraction": vol, "momentum": mom, "velocity": velocity,
@@ -131,7 +133,7 @@ class CoarseGrainer:
             # the periodic image nearest to the grid point
             s_mid = self.c.offsets(xi[:, a] - half[0])
             psi = self.k.segment(s_mid - half, s_mid + half) / self.c.area
-        stress = np.einsum("pc,ca,cb->pab", psi, force, branch)
+        stress = (psi @ (force[:, :, None] * branch[:, None, :]).reshape(-1, 9)).reshape(-1, 3, 3)
         return {"contact_stress": stress, "contact_density": psi @ np.ones(len(xi))}
 
 
