@@ -318,3 +318,13 @@ def test_mpi_ranks_inside_sweep_jobs(tmp_path, use_wrapper):
     assert out["jobs_run"] == 1 and out["jobs_failed"] == 0
     status = json.loads((Path(out["jobs"][0]["path"]) / "status.json").read_text())
     assert status["np"] == 2 and "mpirun" in " ".join(status["command"])
+
+
+def test_dry_run_lists_jobs_and_launches_nothing(tmp_path, capsys):
+    from workbench.cli import main
+
+    rc = main(["sweep", "ci", "--runs", str(tmp_path / "runs"), "--dry-run", "--json"])
+    rows = json.loads(capsys.readouterr().out)
+    assert rc == 0 and len(rows) == 4 and {r["state"] for r in rows} == {"pending"}
+    runs = tmp_path / "runs"
+    assert not runs.exists() or not any(runs.iterdir())  # no job directory was created

@@ -244,6 +244,21 @@ def cmd_sweep(args: argparse.Namespace) -> int:
         sweep.target = list(args.target)
     if args.max_strain is not None:
         sweep.max_strain = args.max_strain
+    if args.dry_run:  # what would run, and what is cached: nothing is launched
+        from .pipeline import plan_sweep
+
+        entries = plan_sweep(sweep, Path(args.runs).resolve())
+        rows = [{"job": e["job"].path.name, "state": e["state"], "case": e["case"].label()}
+                for e in entries]
+        if args.json:
+            print(json.dumps(rows, indent=2))
+        else:
+            n_pending = sum(r["state"] == "pending" for r in rows)
+            print(f"sweep {sweep.name}: {len(rows)} jobs, {n_pending} to run, "
+                  f"{len(rows) - n_pending} cached (dry run: nothing launched)")
+            for r in rows:
+                print(f"  {r['state']:<8} {r['job']:<32} {r['case']}")
+        return 0
     summary = run_sweep(sweep, runs=args.runs, jobs=args.jobs, np=args.np,
                         scheduler=args.scheduler, cluster_file=args.cluster, out=args.out,
                         progress=not args.json and sys.stderr.isatty() or args.progress,
@@ -346,6 +361,8 @@ def build_parser() -> argparse.ArgumentParser:
                    help="target accuracy for the shear jobs (as for run; overrides the file)")
     w.add_argument("--max-strain", type=float, default=None,
                    help="averaging-window strain budget for --target")
+    w.add_argument("--dry-run", action="store_true", help="list the jobs (to run / cached) "
+                   "and stop")
     w.add_argument("--json", action="store_true", help="print the summary as JSON")
     w.add_argument("--progress", action="store_true", help="progress bar even without a tty")
     w.set_defaults(func=cmd_sweep)
