@@ -66,21 +66,16 @@ def relaxation_rate(log_delta: float, phi_lp: float, phi_cp: float, p_over_b0: f
                     ) -> float:
     """``(d ln Delta / d n) / kappa = -1 / (1 + |A| / phi)`` at rest pressure, evaluated in
     logarithms (``Delta`` spans many decades and underflows in the exponential regime)."""
-    pb = phi_bar(phi_lp, phi_cp)
-    log_x = (math.log(p_over_b0) - 1.5 * log_delta) / EXP_B
-    log_w = -np.logaddexp(0.0, -log_x)       # ln(x / (1 + x)) = ln((phi - phi_bar) / span)
-    log_1mw = -np.logaddexp(0.0, log_x)      # ln(1 / (1 + x)) = ln((phi_cp - phi) / span)
-    phi = pb + math.exp(log_w) * (phi_cp - pb)
-    log_a = math.log(10.0 * (phi_cp - pb) / phi) + log_w + log_1mw - log_delta
-    return -math.exp(-np.logaddexp(0.0, log_a))
+    log_a, _ = _log_a(log_delta, phi_lp, phi_cp, p_over_b0)
+    return -math.exp(-np.logaddexp(0.0, float(log_a)))
 
 
 def _log_a(log_delta, phi_lp, phi_cp, p_over_b0):
     """``ln(|A| / phi)`` and ``phi`` on an array of ``ln Delta`` (see :func:`relaxation_rate`)."""
     pb = phi_bar(phi_lp, phi_cp)
-    log_x = (math.log(p_over_b0) - 1.5 * log_delta) / EXP_B
-    log_w = -np.logaddexp(0.0, -log_x)
-    log_1mw = -np.logaddexp(0.0, log_x)
+    log_x = (math.log(p_over_b0) - 1.5 * np.asarray(log_delta)) / EXP_B
+    log_w = -np.logaddexp(0.0, -log_x)   # ln(x / (1 + x)) = ln((phi - phi_bar) / span)
+    log_1mw = -np.logaddexp(0.0, log_x)  # ln(1 / (1 + x)) = ln((phi_cp - phi) / span)
     phi = pb + np.exp(log_w) * (phi_cp - pb)
     return np.log(10.0 * (phi_cp - pb) / phi) + log_w + log_1mw - log_delta, phi
 
@@ -115,7 +110,7 @@ def packing_after_taps(n, phi_lp: float, phi_cp: float, phi0: float, kappa: floa
     concave inverse-log law.
     """
     n = np.asarray(n, dtype=float)
-    pb, log_d0 = _start(phi_lp, phi_cp, phi0, p_over_b0)
+    _, log_d0 = _start(phi_lp, phi_cp, phi0, p_over_b0)
     log_d_star = (math.log(p_over_b0) - EXP_B * 60.0) / 1.5
     log_d_end = max(log_d0 - kappa * float(n.max(initial=0.0)), log_d_star)
     grid = np.linspace(log_d0, min(log_d_end, log_d0 - 1e-9), points)
