@@ -31,21 +31,19 @@ from typing import Any
 
 import numpy as np
 
+from .contacts import compute_line, contact_columns, dump_lines
 from .deck import Deck, Rendered, contact_models, fmt, material_lines, preamble, thermo_lines
 from .geometry import shear_box, size_classes
 from .particles import balanced_types, data_file, random_in_box
 from .timescales import rayleigh_time
 
-TEMPLATE_VERSION = "simple_shear/1"
+TEMPLATE_VERSION = "simple_shear/2"
 SERIES_COLUMNS = ["step", "slab_sxx", "slab_syy", "slab_szz", "slab_sxy", "slab_sxz",
                   "slab_syz", "top_fx", "top_fy", "top_fz", "bot_fx", "bot_fy", "bot_fz",
                   "top_y"]
 DUMP_COLUMNS = ["id", "type", "x", "y", "z", "vx", "vy", "vz", "omegax", "omegay", "omegaz",
                 "radius", "mass"]
 STRESS_COLUMNS = ["c_sp[1]", "c_sp[2]", "c_sp[3]", "c_sp[4]", "c_sp[5]", "c_sp[6]"]
-CONTACT_COLUMNS = ["x1", "y1", "z1", "x2", "y2", "z2", "vx1", "vy1", "vz1", "vx2", "vy2", "vz2",
-                   "id1", "id2", "periodic", "fx", "fy", "fz", "fnx", "fny", "fnz", "ftx", "fty",
-                   "ftz", "tx", "ty", "tz", "h1", "h2", "h3", "area", "delta", "cx", "cy", "cz"]
 INITIAL_PHI = 0.25  # packing fraction of the random (RSA) start of the growth stage
 
 
@@ -58,7 +56,7 @@ def timestep(scene: dict[str, Any]) -> tuple[float, float]:
     return scene["numerics"]["timestep_fraction"] * t_r, t_r
 
 
-def cessation_plan(prot: dict[str, Any], dt: float) -> dict[str, Any]:
+def cessation_plan(prot: dict[str, Any], dt: float, suffix: str = "") -> dict[str, Any]:
     """Dump stages after the walls stop: four stages whose intervals double (k, 2k, 4k, 8k
     steps), a quarter of the frames each, so the snapshots are spaced roughly
     logarithmically over ``cessation_time / shear_rate`` seconds.
@@ -72,7 +70,7 @@ def cessation_plan(prot: dict[str, Any], dt: float) -> dict[str, Any]:
     k = max(1, round(total / (per_stage * 15)))
     stages = [(k * 2**i, k * 2**i * per_stage) for i in range(4)]
     return {"stages": stages, "steps": sum(s for _, s in stages),
-            "files": [f"dump.cessation.{i}" for i in range(4)], "columns": DUMP_COLUMNS}
+            "files": [f"dump.cessation.{i}{suffix}" for i in range(4)], "columns": DUMP_COLUMNS}
 
 
 def render(scene: dict[str, Any], extend: dict[str, Any] | None = None) -> Rendered:
@@ -119,6 +117,9 @@ def render(scene: dict[str, Any], extend: dict[str, Any] | None = None) -> Rende
     want_dump = bool(obs & {"stress", "velocity_profile", "T_k", "phi"})
     want_stress = "stress" in obs
     want_contacts = "contacts" in obs
+    contact_set = out["contact_columns"]
+    # LIGGGHTS writes a binary dump custom when the file name ends in .bin
+    suffix = ".bin" if out["dump_format"] == "binary" else ""
     area = box.lx * box.lz
     models = contact_models(scene)
 
@@ -137,8 +138,7 @@ def render(scene: dict[str, Any], extend: dict[str, Any] | None = None) -> Rende
         deck.add(*material_lines(scene, len(classes), friction=0.0, rolling=0.0, cohesion=0.0))
         deck.add(f"pair_style gran {models}", "pair_coeff * *", "fix integr all nve/sphere")
         if want_contacts:  # LIGGGHTS wants this compute defined before the first run
-            deck.add("compute pgl all pair/gran/local pos vel id force force_normal "
-                     "force_tangential torque history contactArea delta contactPoint")
+            deck.add(compute_line(contact_set))
         if want_stress:
             deck.add("compute sp all stress/atom pair")
         deck.add(*thermo_lines(out["thermo_every"]))
@@ -176,14 +176,15 @@ def render(scene: dict[str, Any], extend: dict[str, Any] | None = None) -> Rende
     def snapshots(d: Deck, particles_file: str, contacts_file: str | None) -> None:
         if want_dump:
             cols = DUMP_COLUMNS + (STRESS_COLUMNS if want_stress else [])
-            # full precision: the default %g keeps 6 digits, too few for sums over contacts
-            line_format = '"%d %d' + " %.17g" * (len(cols) - 2) + '"'
             d.add(f"dump parts all custom {dump_every} {particles_file} " + " ".join(cols),
-                  f"dump_modify parts sort id format {line_format}")
+                  "dump_modify parts sort id" + text_format(len(cols)))
         if want_contacts and contacts_file:
-            d.add(f"dump contacts all local {dump_every} {contacts_file} index "
-                  + " ".join(f"c_pgl[{i}]" for i in range(1, 36)),
-                  'dump_modify contacts format "%d' + " %.17g" * 35 + '"')
+            d.add(*dump_lines(contact_set, "contacts", dump_every, contacts_file))
+
+    def text_format(ncols: int) -> str:
+        """Full precision for text dumps (the default %g keeps 6 digits); a binary dump
+        ignores formats."""
+        return "" if suffix else ' format "%d %d' + " %.17g" * (ncols - 2) + '"'
 
     y1, y2 = box.slab
     if extend is not None:
@@ -194,13 +195,13 @@ def render(scene: dict[str, Any], extend: dict[str, Any] | None = None) -> Rende
         ext.add(*material_lines(scene, len(classes)))
         wall_motion(ext)
         measurements(ext, f"series.ext{k}.txt")
-        snapshots(ext, f"dump.particles.ext{k}", None)
+        snapshots(ext, f"dump.particles.ext{k}{suffix}", None)
         ext.add(f'print "WB stage extension {k}"', f"run {steps}",
                 f"write_restart ext{k}.restart.tmp", f"shell mv ext{k}.restart.tmp ext{k}.restart",
                 'print "WB done"')
         return Rendered({f"in.extend{k}": ext.text()},
                         {"series": f"series.ext{k}.txt",
-                         "particles": f"dump.particles.ext{k}" if want_dump else None,
+                         "particles": f"dump.particles.ext{k}{suffix}" if want_dump else None,
                          "restart": f"ext{k}.restart", "steps": steps})
 
     d = head(None)
@@ -237,9 +238,9 @@ def render(scene: dict[str, Any], extend: dict[str, Any] | None = None) -> Rende
     d.section("stage 3: shear; measurements")
     measurements(d, "series.txt")
     d.add('print "WB stage transient"', f"run {transient}")
-    snapshots(d, "dump.particles", "dump.contacts")
+    snapshots(d, f"dump.particles{suffix}", "dump.contacts")
     d.add('print "WB stage steady"', f"run {steady}")
-    cessation = cessation_plan(prot, dt) if prot["cessation"] else None
+    cessation = cessation_plan(prot, dt, suffix) if prot["cessation"] else None
     if cessation is not None:
         d.section("stage 4: cessation: the walls stop, the grains cool freely")
         if want_dump:
@@ -248,10 +249,10 @@ def render(scene: dict[str, Any], extend: dict[str, Any] | None = None) -> Rende
             d.add("undump contacts")
         d.add("unfix wallbot", "fix wallbot bot move linear 0.0 0.0 0.0 units box",
               "unfix walltop", "fix walltop top move linear 0.0 0.0 0.0 units box")
-        line_format = '"%d %d' + " %.17g" * (len(DUMP_COLUMNS) - 2) + '"'
         for k, (every, steps) in enumerate(cessation["stages"]):
-            d.add(f"dump cess{k} all custom {every} dump.cessation.{k} " + " ".join(DUMP_COLUMNS),
-                  f"dump_modify cess{k} sort id format {line_format}",
+            d.add(f"dump cess{k} all custom {every} {cessation['files'][k]} "
+                  + " ".join(DUMP_COLUMNS),
+                  f"dump_modify cess{k} sort id" + text_format(len(DUMP_COLUMNS)),
                   f'print "WB stage cessation {k}"', f"run {steps}", f"undump cess{k}")
     else:
         d.comment("the sheared state, kept so that the averaging window can be extended")
@@ -278,15 +279,18 @@ def render(scene: dict[str, Any], extend: dict[str, Any] | None = None) -> Rende
         "observables": sorted(obs),
         # the averaging window's pieces: the run itself, then any extensions (see extend)
         "segments": [] if cessation else [
-            {"series": "series.txt", "particles": "dump.particles" if want_dump else None,
+            {"series": "series.txt",
+             "particles": f"dump.particles{suffix}" if want_dump else None,
              "restart": "end.restart", "steps": steady}],
-        "files": {"series": "series.txt", "particles": "dump.particles" if want_dump else None,
+        "dump_format": out["dump_format"],
+        "files": {"series": "series.txt",
+                  "particles": f"dump.particles{suffix}" if want_dump else None,
                   "contacts": "dump.contacts" if want_contacts else None,
                   "wall_top": "wall_top.ids", "wall_bottom": "wall_bottom.ids"},
         "columns": {"series": SERIES_COLUMNS,
                     "particles": (DUMP_COLUMNS + (STRESS_COLUMNS if want_stress else []))
                     if want_dump else [],
-                    "contacts": CONTACT_COLUMNS if want_contacts else []},
+                    "contacts": contact_columns(contact_set) if want_contacts else []},
     }
     body = main.lines
     return Rendered({"in.deck": Deck(d_full.lines + body).text(),

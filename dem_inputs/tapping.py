@@ -22,10 +22,11 @@ from typing import Any
 
 import numpy as np
 
+from .contacts import compute_line, contact_columns, dump_lines
 from .deck import Deck, Rendered, contact_models, fmt, material_lines, preamble, thermo_lines
 from .geometry import G, size_classes, tapping_column
 from .particles import balanced_types, column_lattice, data_file
-from .shear import CONTACT_COLUMNS, timestep
+from .shear import timestep
 
 TEMPLATE_VERSION = "tapping/1"
 TAP_DUMP_COLUMNS = ["id", "type", "x", "y", "z", "radius", "mass"]
@@ -86,8 +87,7 @@ def render(scene: dict[str, Any]) -> Rendered:
     if want_stress:  # both computes must exist before the first run
         d.add("compute sp all stress/atom pair")
     if want_contacts:
-        d.add("compute pgl all pair/gran/local pos vel id force force_normal force_tangential "
-              "torque history contactArea delta contactPoint")
+        d.add(compute_line(out["contact_columns"]))
     d.section("base, gravity, integration")
     d.add("fix base all mesh/surface file base.stl type 1",
           f"fix basewall all wall/gran {models} mesh n_meshes 1 meshes base",
@@ -118,9 +118,7 @@ def render(scene: dict[str, Any]) -> Rendered:
         d.add(f"dump rest all custom 1 rest_{tag}.particles " + " ".join(cols),
               'dump_modify rest sort id format "%d %d' + " %.17g" * (len(cols) - 2) + '"')
         if want_contacts:
-            d.add(f"dump restc all local 1 rest_{tag}.contacts index "
-                  + " ".join(f"c_pgl[{i}]" for i in range(1, 36)),
-                  'dump_modify restc format "%d' + " %.17g" * 35 + '"')
+            d.add(*dump_lines(out["contact_columns"], "restc", 1, f"rest_{tag}.contacts"))
         d.add("run 0", "undump rest")
         if want_contacts:
             d.add("undump restc")
@@ -149,7 +147,9 @@ def render(scene: dict[str, Any]) -> Rendered:
         "files": {"tap_dump": "tap_{n}.dump",
                   "rest_particles": "rest_{n}.particles" if want_stress or want_contacts
                   else None, "rest_contacts": "rest_{n}.contacts" if want_contacts else None},
-        "columns": {"tap_dump": TAP_DUMP_COLUMNS, "contacts": CONTACT_COLUMNS},
+        "columns": {"tap_dump": TAP_DUMP_COLUMNS,
+                    "contacts": contact_columns(out["contact_columns"]) if want_contacts
+                    else []},
         "observables": sorted(out["observables"]), "progress_units": prot["taps"] + 1,
     }
     box = ((0.0, lx), (0.0, ly), (col.zlo, col.zhi))

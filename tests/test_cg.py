@@ -129,3 +129,69 @@ def test_contact_reader_refuses_truncated_and_wrong_files(tmp_path):
         list(contact_frames(bad, PGL))
     with pytest.raises(DumpFormatError, match="columns, expected"):
         list(contact_frames(good, PGL[:-1]))
+
+
+@pytest.mark.parametrize("periodic", [True, False])
+@pytest.mark.parametrize("kind, width", [("heaviside", 0.4), ("gaussian", 0.15),
+                                         ("lucy", 0.7)])
+def test_sparse_kernel_weights_equal_the_dense_ones(kind, width, periodic):
+    """Reference: the dense (points x items) evaluation with minimum-image offsets. Particles
+    and branches near and across the periodic faces, grid including both ends."""
+    rng = np.random.default_rng(11)
+    L = (2.0, 3.0, 2.0)
+    pos = rng.random((400, 3)) * L
+    vel = rng.normal(size=(400, 3))
+    m, r = rng.uniform(1, 2, 400), rng.uniform(0.05, 0.1, 400)
+    xi = rng.random((300, 3)) * L
+    xj = xi + rng.normal(scale=0.3, size=xi.shape)  # some cross the faces
+    f = rng.normal(size=(300, 3))
+    grid = np.linspace(0.0, L[1], 37)
+    per = (True, periodic, True)
+    out = []
+    for use_sparse in (True, False):
+        cg = CoarseGrainer(Coordinates(L, per, axis=1, grid=grid), Kernel(kind, width),
+                           use_sparse=use_sparse)
+        assert cg._sparse is use_sparse
+        fields = cg.particle_fields(pos, vel, m, r, omega=vel[::-1])
+        fields.update(cg.contact_fields(xi, xj, f))
+        out.append(fields)
+    for key in out[1]:
+        assert np.allclose(out[0][key], out[1][key], rtol=1e-12, atol=1e-14, equal_nan=True), key
+    assert np.any(out[1]["contact_stress"] != 0)
+
+
+def test_contact_reader_blocks_columns_and_bad_rows(tmp_path):
+    """Frames parsed in one pandas call per read block equal those parsed with a block of 50
+    bytes (every frame cut by a block boundary); the column set is told by its count; a short
+    row or a frame with no rows is handled and a bad row named by its frame."""
+    from workbench.cg.readers import contact_frames
+    from workbench.measure.dumps import DumpFormatError
+
+    rng = np.random.default_rng(2)
+    names = " ".join(f"c_pgl[{i}]" for i in range(1, 13))
+    text, rows = [], []
+    for k, n in enumerate([3, 0, 4, 2]):
+        vals = rng.normal(size=(n, 12))
+        rows.append(vals)
+        text.append(f"ITEM: TIMESTEP\n{100 * k}\nITEM: NUMBER OF ENTRIES\n{n}\n"
+                    "ITEM: BOX BOUNDS pp ff pp\n0 1\n0 1\n0 1\n"
+                    f"ITEM: ENTRIES index {names} \n"
+                    + "".join(f"{i + 1} " + " ".join(f"{v:.10g}" for v in r) + " \n"
+                              for i, r in enumerate(vals)))
+    path = tmp_path / "c.dump"
+    path.write_text("".join(text))
+    big = list(contact_frames(path))
+    small = list(contact_frames(path, chunk_bytes=50))
+    assert [f.step for f in big] == [f.step for f in small] == [0, 100, 200, 300]
+    assert big[0].columns[1:4] == ["x1", "y1", "z1"] and len(big[1]) == 0
+    for a, b, ref in zip(big, small, rows, strict=True):
+        assert np.array_equal(a.array, b.array)
+        assert np.allclose(a.array[:, 1:], ref, rtol=1e-9, atol=0)
+    bad = text[:]
+    bad[2] = bad[2].rsplit(" ", 3)[0] + "\n"  # the last row of frame 2 loses two values
+    path.write_text("".join(bad))
+    with pytest.raises(DumpFormatError, match=r"c.dump: frame 2 \(step 200\): .*missing"):
+        list(contact_frames(path))
+    path.write_text(text[0].replace(names, "c_pgl[1] c_pgl[2]"))
+    with pytest.raises(DumpFormatError, match="match no known pair/gran/local set"):
+        list(contact_frames(path))

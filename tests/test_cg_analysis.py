@@ -30,7 +30,8 @@ def test_box_average_matches_the_summary_and_profile_is_uniform(run):
     jd = s["job_dir"]
     lengths = tuple(plan["box"])
     walls = np.union1d(read_ids(f"{jd}/wall_top.ids"), read_ids(f"{jd}/wall_bottom.ids"))
-    particles = ParticleFrames(f"{jd}/dump.particles", dt=plan["dt"])
+    particles = ParticleFrames(f"{jd}/{plan['files']['particles']}", dt=plan["dt"],
+                               columns=plan["columns"]["particles"])
     y1, y2 = plan["slab"]
     # profile across the gap, Lucy kernel of one diameter, walls excluded from particle terms
     grid = np.linspace(0.0, lengths[1], 61)
@@ -61,21 +62,40 @@ def test_run_summary_carries_cg_profiles_when_contacts_are_dumped(run):
     assert s["tau_cg"] == pytest.approx(s["tau"], rel=0.05)
 
 
-def test_numpy_particle_reader_gives_the_mdanalysis_frames(run, tmp_path):
-    """Reference: MDAnalysis's LAMMPSDUMP reader (float32 positions) on the same dump."""
+def test_particle_readers_agree_text_and_binary(run, run_preset, tmp_path):
+    """Readers against each other and against LIGGGHTS's own text output. The same scene with
+    ``outputs.dump_format = "text"`` is the same serial trajectory (the dump format does not
+    touch the dynamics): its %.17g text, parsed, must equal the binary doubles bit for bit,
+    and its summary the binary run's. MDAnalysis (float32 positions) is the reference for the
+    numpy text reader."""
     s, plan = run
-    path = f"{s['job_dir']}/dump.particles"
+    t = run_preset("ci-shear", {**SHORT, "outputs.dump_format": "text"})
+    tplan = json.load(open(f"{t['job_dir']}/plan.json"))
+    assert plan["files"]["particles"] == "dump.particles.bin"
+    assert tplan["files"]["particles"] == "dump.particles"
+    path = f"{t['job_dir']}/dump.particles"
     mda_frames = ParticleFrames(path, dt=plan["dt"])
     np_frames = ParticleFrames(path, dt=plan["dt"], reader="numpy")
-    assert len(np_frames) == len(mda_frames) > 5
-    for a, b in zip(mda_frames.frames(1, None, 3), np_frames.frames(1, None, 3), strict=True):
-        assert a.step == b.step and np.array_equal(a.ids, b.ids)
+    bin_frames = ParticleFrames(f"{s['job_dir']}/dump.particles.bin", dt=plan["dt"],
+                                columns=plan["columns"]["particles"])
+    assert mda_frames.reader == "mdanalysis" and bin_frames.reader == "binary"
+    assert len(np_frames) == len(mda_frames) == len(bin_frames) > 5
+    for a, b, c in zip(mda_frames.frames(1, None, 3), np_frames.frames(1, None, 3),
+                       bin_frames.frames(1, None, 3), strict=True):
+        assert a.step == b.step == c.step and np.array_equal(a.ids, b.ids)
         assert np.allclose(a.pos, b.pos, rtol=1e-6, atol=0)   # float32 against float64
         assert np.allclose(a.vel, b.vel, rtol=1e-6, atol=1e-12)
         assert np.array_equal(a.extra["mass"].astype(np.float32),
                               b.extra["mass"].astype(np.float32))
+        assert np.array_equal(b.ids, c.ids) and np.array_equal(b.pos, c.pos)
+        assert np.array_equal(b.vel, c.vel) and all(np.array_equal(b.extra[k], c.extra[k])
+                                                    for k in b.extra)
+    for key in ("P", "tau", "mu", "phi", "T_k", "shear_rate", "P_err", "P_check"):
+        assert t[key] == pytest.approx(s[key], rel=1e-12), key
     with pytest.raises(ValueError, match="reader"):
         ParticleFrames(path, dt=plan["dt"], reader="fast")
+    with pytest.raises(ValueError, match="stores no column names"):
+        ParticleFrames(f"{s['job_dir']}/dump.particles.bin", dt=plan["dt"])
     # the chunked frame count survives a marker split across chunks
     from workbench.cg.readers import _count_frames
 

@@ -9,7 +9,6 @@ import numpy as np
 import pytest
 
 from workbench.cg import CoarseGrainer, Coordinates, Kernel
-from workbench.cg.analysis import PGL
 from workbench.cg.readers import contact_frames
 from workbench.measure.dumps import iter_frames
 
@@ -27,7 +26,7 @@ def test_settled_column_momentum_balance(run_preset):
     plan = json.load(open(f"{jd}/plan.json"))
     d = plan["d_mean"]
     part = next(iter_frames(f"{jd}/rest_1.particles"))
-    con = next(contact_frames(f"{jd}/rest_1.contacts", PGL)).data
+    con = next(contact_frames(f"{jd}/rest_1.contacts", plan["columns"]["contacts"]))
     pos = np.stack([part["x"], part["y"], part["z"]], axis=1)
     lx, ly = plan["box_xy"]
     top = float(np.max(part["z"]))
@@ -36,9 +35,8 @@ def test_settled_column_momentum_balance(run_preset):
                                    grid=grid), Kernel("lucy", 1.5 * d))
     fields = cg.particle_fields(pos, np.stack([part["vx"], part["vy"], part["vz"]], axis=1),
                                 part["mass"], part["radius"])
-    contact = cg.contact_fields(con[["x1", "y1", "z1"]].to_numpy(),
-                                con[["x2", "y2", "z2"]].to_numpy(),
-                                con[["fx", "fy", "fz"]].to_numpy())["contact_stress"]
+    contact = cg.contact_fields(con[["x1", "y1", "z1"]], con[["x2", "y2", "z2"]],
+                                con[["fx", "fy", "fz"]])["contact_stress"]
     pzz = (fields["kinetic_stress"] + contact)[:, 2, 2]
     rho = fields["density"]
     dpdz = np.gradient(pzz, grid)

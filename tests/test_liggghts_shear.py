@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 import pandas as pd
 import pytest
 
@@ -145,29 +146,38 @@ def test_optional_contact_models_run(run_preset, extra):
 
 
 def test_contact_dump_when_asked(run_preset):
-    from workbench.measure.dumps import iter_frames
+    from workbench.cg.readers import contact_frames
 
     s = run_preset("ci-shear", {**SHORT, "outputs.observables": ["stress", "contacts"]})
-    frames = iter_frames(f"{s['job_dir']}/dump.contacts", fixed_count=False, sort_by=None)
-    first = next(frames)
-    assert len(first.columns) == 36 and len(first) > 500  # index + 35 pair/gran/local values
-    ids = first.data[:, 13:15]
-    assert ids.min() >= 1 and ids.max() <= 1000
+    plan = __import__("json").load(open(f"{s['job_dir']}/plan.json"))
+    assert plan["columns"]["contacts"] == ["x1", "y1", "z1", "x2", "y2", "z2", "id1", "id2",
+                                           "periodic", "fx", "fy", "fz"]
+    first = next(contact_frames(f"{s['job_dir']}/dump.contacts"))  # columns told by count
+    assert first.columns[1:] == plan["columns"]["contacts"] and len(first) > 500
+    ids = first[["id1", "id2"]]
+    assert ids.min() >= 1 and ids.max() <= 1000 and np.all(ids == np.round(ids))
+    # every pair/gran/local value when asked
+    s_all = run_preset("ci-shear", {**SHORT, "outputs.observables": ["stress", "contacts"],
+                                    "outputs.contact_columns": "all"})
+    full = next(contact_frames(f"{s_all['job_dir']}/dump.contacts"))
+    assert len(full.columns) == 36
+    assert np.all(full["delta"] > 0)  # the overlaps
 
 
 def test_cg_contact_stress_equals_liggghts_per_atom_stress(run_preset):
     """Coarse-grained box average of the contact stress, sum_c f (x) l / V from the contact
     dump (minimum image across x and z), equals LIGGGHTS's own -sum_i stress/atom(pair) / V
-    for the same frame (independent reference: the binary's virial), to 1e-6.
+    for the same frame (independent reference: the binary's virial), to 1e-6. The contact
+    dump carries 10 significant digits (see dem_inputs/contacts.py), the binary particle dump
+    every bit.
 
     Conservative contacts (e = 1, no friction): ``compute pair/gran/local`` re-evaluates the
     forces when the dump is written, with end-of-step velocities and tangential history, so
     with damping or friction its forces differ (by ~2 % in p_xy here) from those that entered
     the virial. LIGGGHTS's six virial components are ``l_a f_b`` (xy = l_x f_y): the CG
     tensor ``f_a l_b`` is compared transposed."""
-    import numpy as np
-
     from workbench.cg import CoarseGrainer, Coordinates
+    from workbench.cg.readers import contact_frames
     from workbench.measure.dumps import iter_frames
 
     s = run_preset("ci-shear", {**SHORT, "outputs.observables": ["stress", "contacts"],
@@ -175,13 +185,14 @@ def test_cg_contact_stress_equals_liggghts_per_atom_stress(run_preset):
     plan = __import__("json").load(open(f"{s['job_dir']}/plan.json"))
     lengths = tuple(plan["box"])
     cg = CoarseGrainer(Coordinates(lengths, (True, False, True)))
-    contacts = iter_frames(f"{s['job_dir']}/dump.contacts", fixed_count=False, sort_by=None)
-    particles = iter_frames(f"{s['job_dir']}/dump.particles")
+    contacts = contact_frames(f"{s['job_dir']}/dump.contacts")
+    particles = iter_frames(f"{s['job_dir']}/{plan['files']['particles']}",
+                            columns=plan["columns"]["particles"])
     checked = 0
     for cf, pf in zip(contacts, particles, strict=False):
         assert cf.step == pf.step
-        d = cf.data
-        p_cg = cg.contact_fields(d[:, 1:4], d[:, 4:7], d[:, 16:19])["contact_stress"][0]
+        p_cg = cg.contact_fields(cf[["x1", "y1", "z1"]], cf[["x2", "y2", "z2"]],
+                                 cf[["fx", "fy", "fz"]])["contact_stress"][0]
         sp = np.stack([pf[f"c_sp[{k}]"] for k in range(1, 7)], axis=1).sum(axis=0)
         xx, yy, zz, xy, xz, yz = sp
         p_lig = -np.array([[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]]) / np.prod(lengths)

@@ -160,3 +160,18 @@ def test_bulk_packing_fraction_of_a_lattice_column():
     phi, lo, hi = bulk_packing_fraction(z.ravel(), np.full(z.size, 0.5), area=100.0, d=d)
     assert phi == pytest.approx(np.pi / 6, rel=1e-3)
     assert lo == 2.0 and hi == pytest.approx(18.0)
+
+
+def test_vectorised_block_average_equals_the_column_by_column_one():
+    """Reference: block_average on each column alone (NaN columns take that path)."""
+    from workbench.measure.stats import block_average, block_average_columns
+
+    rng = np.random.default_rng(0)
+    for n in (1, 2, 7, 16, 17, 80, 1000):
+        x = rng.normal(size=(n, 12)).cumsum(axis=0) * rng.random(12) + rng.normal(size=(n, 12))
+        x[n // 2, 4] = np.nan
+        for got, ref in zip(block_average_columns(x),
+                            [block_average(x[:, j]) for j in range(12)], strict=True):
+            assert (got.n_blocks, got.block_size) == (ref.n_blocks, ref.block_size)
+            assert np.allclose([got.mean, got.err], [ref.mean, ref.err], rtol=1e-12,
+                               equal_nan=True)

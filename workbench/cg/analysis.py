@@ -13,16 +13,15 @@ from types import SimpleNamespace
 import numpy as np
 from tqdm import tqdm
 
-from workbench.measure.stats import block_average
+from dem_inputs.contacts import contact_columns
+from workbench.measure.stats import block_average_columns
 from workbench.measure.steady import mser_start
 
 from .coarse import CoarseGrainer, invariants
 from .readers import ParticleFrames, contact_frames
 
-#: pair/gran/local columns (c_pgl[1..35]) as written by the shear template
-PGL = ["x1", "y1", "z1", "x2", "y2", "z2", "vx1", "vy1", "vz1", "vx2", "vy2", "vz2", "id1",
-       "id2", "periodic", "fx", "fy", "fz", "fnx", "fny", "fnz", "ftx", "fty", "ftz", "tx",
-       "ty", "tz", "h1", "h2", "h3", "area", "delta", "cx", "cy", "cz"]
+#: every pair/gran/local column (c_pgl[1..35]), the templates' ``contact_columns = "all"``
+PGL = contact_columns("all")
 
 
 class AnalysisBase:
@@ -61,16 +60,20 @@ class CoarseGrainedStress(AnalysisBase):
 
     ``exclude_ids``: particles left out of the particle terms (e.g. wall layers).
     ``mean_velocity``: optional callable ``pos -> (n, 3)`` for the kinetic fluctuation.
+    ``contact_columns``: names of the contact dump's values (default: told from their count,
+    see :func:`workbench.cg.readers.contact_frames`).
     """
 
     def __init__(self, particles: ParticleFrames, cg: CoarseGrainer, contacts_path=None,
-                 exclude_ids=None, mean_velocity=None, progress: bool = False):
+                 exclude_ids=None, mean_velocity=None, progress: bool = False,
+                 contact_columns: list[str] | None = None):
         super().__init__(len(particles), progress)
         self.particles = particles
         self.cg = cg
         self.contacts_path = contacts_path
         self.exclude = None if exclude_ids is None else np.asarray(exclude_ids)
         self.mean_velocity = mean_velocity
+        self.contact_columns = contact_columns
 
     def _prepare(self):
         self._rows: list[dict] = []
@@ -79,7 +82,7 @@ class CoarseGrainedStress(AnalysisBase):
         pf = self.particles.frames(start, stop, step)
         if self.contacts_path is None:
             return ((p, None) for p in pf)
-        cf = contact_frames(self.contacts_path, PGL)
+        cf = contact_frames(self.contacts_path, self.contact_columns)
         return _align(pf, cf)
 
     def _single_frame(self, index, frame):
@@ -93,10 +96,8 @@ class CoarseGrainedStress(AnalysisBase):
                                          pf.extra["radius"][keep], self.mean_velocity, omega)
         stress = fields["kinetic_stress"].copy()
         if cf is not None:
-            d = cf.data
-            con = self.cg.contact_fields(d[["x1", "y1", "z1"]].to_numpy(),
-                                         d[["x2", "y2", "z2"]].to_numpy(),
-                                         d[["fx", "fy", "fz"]].to_numpy())
+            con = self.cg.contact_fields(cf[["x1", "y1", "z1"]], cf[["x2", "y2", "z2"]],
+                                         cf[["fx", "fy", "fz"]])
             fields["contact_stress"] = con["contact_stress"]
             with np.errstate(invalid="ignore", divide="ignore"):
                 fields["coordination"] = 2 * con["contact_density"] / fields["count"]
@@ -117,7 +118,7 @@ class CoarseGrainedStress(AnalysisBase):
             if key not in keep[0]:
                 continue
             series = np.array([r[key] for r in keep])  # (frames, points)
-            ests = [block_average(series[:, j]) for j in range(series.shape[1])]
+            ests = block_average_columns(series)
             out[key] = np.array([e.mean for e in ests])
             out[f"{key}_err"] = np.array([e.err for e in ests])
             out[f"{key}_n_blocks"] = np.array([e.n_blocks for e in ests])

@@ -10,7 +10,9 @@ momentum balance holds for profiles). ``P = tr p / 3``, ``tau = -p_xy``,
 
 Coordinates: ``axis=None`` is a box average (weight 1/V on every selected particle and
 contact); ``axis=k`` resolves one direction on the points ``grid`` (periodic or not), the
-others averaged over the cross-section ``area``.
+others averaged over the cross-section ``area``. On an ascending grid the kernel weights are a
+sparse (points x items) matrix built from the pairs within the cutoff
+(:mod:`workbench.cg.support`); otherwise, or for a kernel wider than half a period, dense.
 """
 
 from __future__ import annotations
@@ -18,8 +20,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from scipy import sparse
 
 from .kernels import Kernel
+from .support import support_pairs
 
 
 @dataclass(frozen=True)
@@ -62,17 +66,35 @@ def minimum_image(d: np.ndarray, lengths, periodic) -> np.ndarray:
 class CoarseGrainer:
     """Fields on given coordinates with a kernel (ignored for box averages)."""
 
-    def __init__(self, coords: Coordinates, kernel: Kernel | None = None):
+    def __init__(self, coords: Coordinates, kernel: Kernel | None = None,
+                 use_sparse: bool = True):
         if coords.axis is not None and (kernel is None or coords.grid is None):
             raise ValueError("a profile needs a kernel and a grid")
         self.c = coords
         self.k = kernel
+        self._sparse = bool(use_sparse and coords.axis is not None
+                            and np.all(np.diff(coords.grid) > 0))
+        self._period = coords.lengths[coords.axis] if coords.axis is not None and \
+            coords.periodic[coords.axis] else None
 
-    def _weights(self, pos: np.ndarray) -> np.ndarray:
-        """(n_points, n) kernel weights per unit volume (or (1, n) = 1/V for a box)."""
+    def _pairs(self, centre: np.ndarray, reach):
+        return support_pairs(self.c.grid, centre, reach, self._period) if self._sparse \
+            else None
+
+    def _matrix(self, point, item, values, n_items: int) -> sparse.csr_array:
+        return sparse.csr_array((values, (point, item)), shape=(len(self.c.grid), n_items))
+
+    def _weights(self, pos: np.ndarray):
+        """(n_points, n) kernel weights per unit volume (or (1, n) = 1/V for a box); sparse
+        for profiles on an ascending grid."""
         if self.c.axis is None:
             return np.full((1, len(pos)), 1.0 / self.c.volume)
-        return self.k.weight(self.c.offsets(pos[:, self.c.axis])) / self.c.area
+        coord = pos[:, self.c.axis]
+        pairs = self._pairs(coord, self.k.cutoff)
+        if pairs is None:
+            return self.k.weight(self.c.offsets(coord)) / self.c.area
+        point, item, s = pairs
+        return self._matrix(point, item, self.k.weight(s) / self.c.area, len(pos))
 
     def particle_fields(self, pos, vel, mass, radius, mean_velocity=None, omega=None
                         ) -> dict[str, np.ndarray]:
@@ -86,39 +108,49 @@ class CoarseGrainer:
         mean).
         """
         w = self._weights(pos)
-        rho = w @ mass
-        vol = w @ (4.0 / 3.0 * np.pi * radius**3)
-        mom = w @ (mass[:, None] * vel)
+        n = len(pos)
+        # one (P, n) @ (n, k) product per stage instead of one per field
+        cols = [mass[:, None], (4.0 / 3.0 * np.pi * radius**3)[:, None], mass[:, None] * vel,
+                np.ones((n, 1))]
+        if omega is not None:
+            inertia = 0.4 * mass * radius**2
+            cols += [inertia[:, None], inertia[:, None] * omega]
+        first = w @ np.hstack(cols)
+        rho, vol, mom, count = first[:, 0], first[:, 1], first[:, 2:5], first[:, 5]
         with np.errstate(invalid="ignore", divide="ignore"):
             velocity = mom / rho[:, None]
+            mean_w = first[:, 7:10] / first[:, 6:7] if omega is not None else None
         if mean_velocity is None:
-            if self.c.axis is None:
-                u = np.broadcast_to(velocity[0], vel.shape)
-            else:
-                u = np.stack([np.interp(pos[:, self.c.axis], self.c.grid, velocity[:, a])
-                              for a in range(3)], axis=1)
+            u = self._at(pos, velocity)
         else:
             u = mean_velocity(pos)
         dv = vel - u
-        # (P, n) @ (n, 9): one matrix product (BLAS) instead of a four-index einsum
-        kin = (w @ (mass[:, None] * (dv[:, :, None] * dv[:, None, :]).reshape(-1, 9))
-               ).reshape(-1, 3, 3)
+        second = [mass[:, None] * (dv[:, :, None] * dv[:, None, :]).reshape(-1, 9)]
+        if omega is not None:
+            dw = omega - self._at(pos, mean_w)
+            second.append((inertia * np.sum(dw * dw, axis=1))[:, None])
+        prod = w @ np.hstack(second)
+        kin = prod[:, :9].reshape(-1, 3, 3)
         with np.errstate(invalid="ignore", divide="ignore"):
             tk = np.trace(kin, axis1=1, axis2=2) / (3.0 * rho)
         out = {"density": rho, "volume_fraction": vol, "momentum": mom, "velocity": velocity,
-               "kinetic_stress": kin, "T_k": tk, "count": w @ np.ones(len(pos)),
+               "kinetic_stress": kin, "T_k": tk, "count": count,
                "translational_energy": 0.5 * np.trace(kin, axis1=1, axis2=2)}
         if omega is not None:
-            inertia = 0.4 * mass * radius**2
-            with np.errstate(invalid="ignore", divide="ignore"):
-                mean_w = (w @ (inertia[:, None] * omega)) / (w @ inertia)[:, None]
-            if self.c.axis is None:
-                dw = omega - mean_w[0]
-            else:
-                dw = omega - np.stack([np.interp(pos[:, self.c.axis], self.c.grid,
-                                                 mean_w[:, a]) for a in range(3)], axis=1)
-            out["rotational_energy"] = 0.5 * w @ (inertia * np.sum(dw * dw, axis=1))
+            out["rotational_energy"] = 0.5 * prod[:, 9]
         return out
+
+    def _at(self, pos: np.ndarray, field: np.ndarray) -> np.ndarray:
+        """A field on the grid (P, k) at the particles (n, k): linear interpolation along the
+        resolved axis (held constant beyond the grid's ends, as ``np.interp``), or the box
+        value."""
+        if self.c.axis is None:
+            return np.broadcast_to(field[0], (len(pos), field.shape[1]))
+        g = self.c.grid
+        x = pos[:, self.c.axis]
+        i = np.clip(np.searchsorted(g, x, side="right") - 1, 0, len(g) - 2)
+        t = np.clip((x - g[i]) / (g[i + 1] - g[i]), 0.0, 1.0)[:, None]
+        return (1.0 - t) * field[i] + t * field[i + 1]
 
     def contact_fields(self, xi: np.ndarray, xj: np.ndarray, force: np.ndarray
                        ) -> dict[str, np.ndarray]:
@@ -128,11 +160,19 @@ class CoarseGrainer:
             psi = np.full((1, len(xi)), 1.0 / self.c.volume)
         else:
             a = self.c.axis
-            half = 0.5 * branch[None, :, a]
-            # wrap the offset of the branch midpoint (x_j = x_i - l), so that the segment is
+            half = 0.5 * branch[:, a]
+            # offsets from the branch midpoint (x_j = x_i - l), wrapped so that the segment is
             # the periodic image nearest to the grid point
-            s_mid = self.c.offsets(xi[:, a] - half[0])
-            psi = self.k.segment(s_mid - half, s_mid + half) / self.c.area
+            mid = xi[:, a] - half
+            pairs = self._pairs(mid, self.k.cutoff + np.abs(half))
+            if pairs is None:
+                s_mid = self.c.offsets(mid)
+                psi = self.k.segment(s_mid - half, s_mid + half) / self.c.area
+            else:
+                point, item, s_mid = pairs
+                h = half[item]
+                psi = self._matrix(point, item, self.k.segment(s_mid - h, s_mid + h)
+                                   / self.c.area, len(xi))
         stress = (psi @ (force[:, :, None] * branch[:, None, :]).reshape(-1, 9)).reshape(-1, 3, 3)
         return {"contact_stress": stress, "contact_density": psi @ np.ones(len(xi))}
 
@@ -164,7 +204,8 @@ def atom_stress_fields(cg: CoarseGrainer, pos: np.ndarray, atom_stress: np.ndarr
     (3.0, -1.5)
     """
     w = cg._weights(pos)
-    return {"contact_stress": -np.einsum("pi,iab->pab", w, voigt_to_tensor(atom_stress))}
+    per_atom = voigt_to_tensor(atom_stress).reshape(len(pos), 9)
+    return {"contact_stress": -(w @ per_atom).reshape(-1, 3, 3)}
 
 
 def invariants(p: np.ndarray) -> dict[str, np.ndarray]:

@@ -39,27 +39,27 @@ class Kernel:
 
     def weight(self, s) -> np.ndarray:
         s = np.asarray(s, dtype=float)
-        out = np.zeros_like(s)
-        inside = np.abs(s) < self.cutoff  # evaluate only inside the support
-        x = s[inside]
+        if self.kind == "lucy":  # (1 + 3r)(1 - r)^3 with r clipped to 1 (zero beyond)
+            r = np.minimum(np.abs(s) / self.w, 1.0)
+            u = 1.0 - r
+            return (5.0 / (4.0 * self.w)) * (1.0 + 3.0 * r) * (u * u * u)
+        inside = np.abs(s) < self.cutoff
         if self.kind == "gaussian":
-            out[inside] = np.exp(-0.5 * (x / self.w) ** 2) / (math.sqrt(2 * math.pi) * self.w
-                                                              * _ERF3)
-        elif self.kind == "lucy":
-            r = np.abs(x) / self.w
-            out[inside] = 5.0 / (4.0 * self.w) * (1 + 3 * r) * (1 - r) ** 3
-        else:
-            out[inside] = 1.0 / self.w
-        return out
+            norm = 1.0 / (math.sqrt(2 * math.pi) * self.w * _ERF3)
+            return np.where(inside, norm * np.exp(-0.5 * (s / self.w) ** 2), 0.0)
+        return np.where(inside, 1.0 / self.w, 0.0)
 
     def cdf(self, s) -> np.ndarray:
-        s = np.clip(np.asarray(s, dtype=float), -self.cutoff, self.cutoff)
+        s = np.asarray(s, dtype=float)
+        if self.kind == "lucy":
+            r = np.minimum(np.abs(s) / self.w, 1.0)
+            # int_0^r of the density, 1.25 (r - 2 r^3 + 2 r^4 - 0.6 r^5), in Horner form with
+            # coefficients exact in binary, so that r = 1 gives exactly 1/2
+            half = r * (1.25 + r * r * (-2.5 + r * (2.5 - 0.75 * r)))
+            return 0.5 + np.copysign(half, s)
+        s = np.clip(s, -self.cutoff, self.cutoff)
         if self.kind == "gaussian":
             return 0.5 + 0.5 * erf(s / (math.sqrt(2) * self.w)) / _ERF3
-        if self.kind == "lucy":
-            r = np.abs(s) / self.w
-            half = 1.25 * (r - 2 * r**3 + 2 * r**4 - 0.6 * r**5)  # int_0^r of the density
-            return 0.5 + np.sign(s) * half
         return s / self.w + 0.5
 
     def segment(self, s_i, s_j) -> np.ndarray:

@@ -1,12 +1,11 @@
-"""Streaming readers for the coarse-graining: particle dumps through MDAnalysis, contact
-dumps through pandas' C parser. Both read one frame at a time (memory bounded by a frame).
+"""Streaming readers for the coarse-graining: particle dumps (text through MDAnalysis or the
+workbench's numpy reader; binary ``.bin`` dumps through :mod:`workbench.measure.binary_dump`)
+and contact dumps (``dump local`` of ``compute pair/gran/local``) through pandas' C parser.
+Memory is bounded by one frame (particles) or one read block of ``chunk_bytes`` (contacts).
 
 MDAnalysis (``format="LAMMPSDUMP"``) does no unit conversion for dumps and needs ``dt``
-(s per step) for times; it stores positions as float32, so the contact reader, which feeds
-sums over branch vectors, is our own and keeps float64. ``ParticleFrames(...,
-reader="numpy")`` reads the particle dump with the workbench's own numpy reader instead
-(float64, and it reads the ci-shear dump 1.4x faster than MDAnalysis; the same frames,
-checked in the tests).
+(s per step) for times; it stores positions as float32 and cannot read binary dumps, so the
+other readers are our own and keep float64 (the same frames, checked in the tests).
 """
 
 from __future__ import annotations
@@ -21,7 +20,11 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from workbench.measure.dumps import DumpFormatError, read_header
+from dem_inputs.contacts import SETS, contact_columns
+from workbench.measure.binary_dump import count_binary_frames, is_binary
+from workbench.measure.dumps import DumpFormatError, iter_frames
+
+READERS = ("auto", "mdanalysis", "numpy", "binary")
 
 
 def _count_frames(path: Path, mark: bytes = b"ITEM: TIMESTEP", chunk: int = 1 << 24) -> int:
@@ -47,54 +50,72 @@ class ParticleFrame:
 
 
 class ParticleFrames:
-    """Frames of a ``dump custom`` file via MDAnalysis; ``extra`` columns (e.g. radius,
-    mass) land in ``frame.extra``. A missing column is an error naming the file."""
+    """Frames of a ``dump custom`` file; ``extra`` columns (e.g. radius, mass) land in
+    ``frame.extra``. A missing column is an error naming the file.
+
+    ``reader``: ``"auto"`` (binary for a ``.bin`` file, else MDAnalysis), ``"mdanalysis"``,
+    ``"numpy"`` (text, float64) or ``"binary"``. A binary dump stores no column names: pass
+    ``columns`` (the ``dump custom`` arguments, kept in a workbench job's ``plan.json``).
+    """
 
     def __init__(self, path: str | Path, dt: float, extra=("radius", "mass"),
-                 reader: str = "mdanalysis"):
-        import MDAnalysis as mda
-
-        if reader not in ("mdanalysis", "numpy"):
-            raise ValueError(f"reader {reader!r}; allowed 'mdanalysis', 'numpy'")
-        self.reader = reader
+                 reader: str = "auto", columns: list[str] | None = None):
+        if reader not in READERS:
+            raise ValueError(f"reader {reader!r}; allowed {', '.join(map(repr, READERS))}")
         self.path = Path(path)
-        with open(self.path) as fh:
-            head = [next(fh) for _ in range(9)]
-        columns = head[8].split()[2:]
-        if all(c in columns for c in ("omegax", "omegay", "omegaz")):
+        if reader == "auto":
+            reader = "binary" if is_binary(self.path) else "mdanalysis"
+        self.reader = reader
+        if reader == "binary":
+            if columns is None:
+                raise DumpFormatError(f"{self.path}: a binary dump stores no column names; "
+                                      "pass columns= (the dump custom arguments)")
+        else:
+            with open(self.path) as fh:
+                head = [next(fh, "") for _ in range(9)]
+            if not head[8].startswith("ITEM: ATOMS"):
+                raise DumpFormatError(f"{self.path}: frame 0: not a text dump custom file")
+            columns = head[8].split()[2:]
+        self.columns = list(columns)
+        if all(c in self.columns for c in ("omegax", "omegay", "omegaz")):
             extra = (*extra, "omegax", "omegay", "omegaz")  # rotational fields when present
-        missing = [c for c in ("id", "vx", "vy", "vz", *extra) if c not in columns]
+        missing = [c for c in ("id", "x", "y", "z", "vx", "vy", "vz", *extra)
+                   if c not in self.columns]
         if missing:
             raise DumpFormatError(f"{self.path}: frame 0: missing column(s) {missing} "
-                                  f"(has {', '.join(columns)})")
+                                  f"(has {', '.join(self.columns)})")
         self.extra = tuple(extra)
         self.dt = dt
-        if reader == "numpy":
+        if reader == "binary":
+            self._n = count_binary_frames(self.path)
+        elif reader == "numpy":
             self._n = _count_frames(self.path)
-            return
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")
-            try:
-                self.universe = mda.Universe(str(self.path), format="LAMMPSDUMP",
-                                             topology_format="LAMMPSDUMP",
-                                             additional_columns=list(extra), dt=dt)
-            except (ValueError, IndexError, EOFError) as exc:
-                raise DumpFormatError(f"{self.path}: {exc}") from exc
+        else:
+            import MDAnalysis as mda
+
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                try:
+                    self.universe = mda.Universe(str(self.path), format="LAMMPSDUMP",
+                                                 topology_format="LAMMPSDUMP",
+                                                 additional_columns=list(extra), dt=dt)
+                except (ValueError, IndexError, EOFError) as exc:
+                    raise DumpFormatError(f"{self.path}: {exc}") from exc
+            self._n = len(self.universe.trajectory)
 
     def __len__(self) -> int:
-        return self._n if self.reader == "numpy" else len(self.universe.trajectory)
+        return self._n
 
     def frames(self, start=None, stop=None, step=None) -> Iterator[ParticleFrame]:
-        if self.reader == "numpy":
-            from workbench.measure.dumps import iter_frames
-
+        if self.reader in ("numpy", "binary"):
             cols = ["id", "x", "y", "z", "vx", "vy", "vz", *self.extra]
-            frames = iter_frames(self.path, required=cols)
+            index = [self.columns.index(c) for c in cols]
+            frames = iter_frames(self.path, required=cols, columns=self.columns)
             for f in islice(frames, *slice(start, stop, step).indices(len(self))):
-                yield ParticleFrame(f.step, f.step * self.dt, f["id"].astype(int),
-                                    np.stack([f["x"], f["y"], f["z"]], axis=1),
-                                    np.stack([f["vx"], f["vy"], f["vz"]], axis=1),
-                                    {k: f[k] for k in self.extra})
+                data = f.data[:, index]
+                yield ParticleFrame(f.step, f.step * self.dt, data[:, 0].astype(int),
+                                    data[:, 1:4], data[:, 4:7],
+                                    {k: data[:, 7 + i] for i, k in enumerate(self.extra)})
             return
         ids = self.universe.atoms.ids
         for ts in self.universe.trajectory[start:stop:step]:
@@ -105,31 +126,135 @@ class ParticleFrames:
 
 @dataclass
 class ContactFrame:
+    """One contact frame: ``array`` (contacts x values, float64) named by ``columns``;
+    ``frame["fx"]`` is a column, ``frame[["fx", "fy", "fz"]]`` an (n, 3) array and ``.data``
+    a pandas DataFrame view."""
+
     step: int
-    data: pd.DataFrame
+    columns: list[str]
+    array: np.ndarray
+
+    def __len__(self) -> int:
+        return len(self.array)
+
+    def __getitem__(self, names: str | list[str]) -> np.ndarray:
+        try:
+            if isinstance(names, str):
+                return self.array[:, self.columns.index(names)]
+            return self.array[:, [self.columns.index(c) for c in names]]
+        except ValueError:
+            raise KeyError(f"column(s) {names!r} not in the contact dump (has "
+                           f"{', '.join(self.columns)})") from None
+
+    @property
+    def data(self) -> pd.DataFrame:
+        return pd.DataFrame(self.array, columns=self.columns, copy=False)
 
 
-def contact_frames(path: str | Path, columns: list[str]) -> Iterator[ContactFrame]:
+def _contact_header(raw: bytes, path: Path, index: int) -> tuple[int, int, int, bytes]:
+    """``(step, rows, values per row, data bytes)`` of one frame's bytes."""
+    parts = raw.split(b"\n", 9)
+    try:
+        if not (parts[0].startswith(b"ITEM: TIMESTEP") and parts[2].startswith(b"ITEM: NUMBER")
+                and parts[4].startswith(b"ITEM: BOX") and parts[8].startswith(b"ITEM: ")):
+            raise ValueError("bad header")
+        step, n = int(parts[1]), int(parts[3])
+    except (IndexError, ValueError):
+        raise DumpFormatError(f"{path}: frame {index}: truncated or bad header") from None
+    return step, n, len(parts[8].split()) - 2, parts[9] if len(parts) > 9 else b""
+
+
+def _parse_block(data: bytes, ncols: int) -> np.ndarray:
+    if not data.strip():
+        return np.empty((0, ncols))
+    arr = pd.read_csv(io.BytesIO(data), sep=" ", header=None, engine="c",
+                      usecols=range(ncols), dtype=np.float64).to_numpy()
+    if np.isnan(arr).any():
+        raise ValueError("a row with missing values")
+    return arr
+
+
+def contact_frames(path: str | Path, columns: list[str] | None = None,
+                   chunk_bytes: int = 1 << 25) -> Iterator[ContactFrame]:
     """Frames of a ``dump local`` file of ``compute pair/gran/local``; ``columns`` names the
-    values after the index column. The numeric block of each frame goes through pandas' C
-    parser (no per-line Python)."""
+    values after the index column (default: the workbench's ``stress`` or ``all`` set, told
+    apart by their count). The numeric blocks of all frames in a read block of
+    ``chunk_bytes`` go through one call of pandas' C parser (no per-line Python); a truncated
+    frame, a wrong column count or a short row is a :class:`DumpFormatError` naming the file
+    and the frame."""
     path = Path(path)
-    with path.open() as fh:
-        index = 0
-        while True:
-            header = read_header(fh, path, index)
-            if header is None:
+    mark = b"ITEM: TIMESTEP"
+    index = 0
+    with path.open("rb") as fh:
+        buf, eof = b"", False
+        while not eof or buf:
+            block = fh.read(chunk_bytes) if not eof else b""
+            eof = eof or not block
+            buf += block
+            starts = []
+            pos = buf.find(mark)
+            if pos > 0 and buf[:pos].strip():
+                raise DumpFormatError(f"{path}: frame {index}: expected 'ITEM: TIMESTEP'")
+            while pos != -1:
+                starts.append(pos)
+                pos = buf.find(mark, pos + len(mark))
+            if not starts:
+                if buf.strip():
+                    raise DumpFormatError(f"{path}: frame {index}: expected 'ITEM: TIMESTEP'")
                 return
-            step, n, _, cols = header
-            if len(cols) != len(columns) + 1:
-                raise DumpFormatError(f"{path}: frame {index} (step {step}): {len(cols)} "
-                                      f"columns, expected {len(columns) + 1}")
-            block = "".join(islice(fh, n))
-            if block.count("\n") < n:
-                raise DumpFormatError(f"{path}: frame {index} (step {step}): truncated")
-            df = pd.read_csv(io.StringIO(block), sep=" ", header=None, engine="c",
-                             names=["index", *columns], usecols=range(len(columns) + 1),
-                             dtype=np.float64) if n else pd.DataFrame(columns=["index",
-                                                                             *columns])
-            yield ContactFrame(step, df)
-            index += 1
+            ends = starts[1:] + [len(buf)]
+            if not eof:  # the last frame may continue in the next block
+                starts, ends = starts[:-1], ends[:-1]
+                if not starts:
+                    continue
+            heads, datas = [], []
+            for a, b in zip(starts, ends, strict=True):
+                step, n, ncols, data = _contact_header(buf[a:b], path, index + len(heads))
+                if columns is None:
+                    columns = _columns_for(ncols, path)
+                if ncols != len(columns) + 1:
+                    raise DumpFormatError(f"{path}: frame {index + len(heads)} (step {step}): "
+                                          f"{ncols} columns, expected {len(columns) + 1}")
+                lines = data.count(b"\n")
+                if lines < n or (n == 0 and data.strip()):
+                    raise DumpFormatError(f"{path}: frame {index + len(heads)} (step {step}): "
+                                          f"truncated, {lines} of {n} rows")
+                heads.append((step, n))
+                datas.append(data)
+            buf = buf[ends[-1]:]
+            names = ["index", *columns]
+            try:
+                arr = _parse_block(b"".join(datas), len(names))
+                if len(arr) != sum(n for _, n in heads):
+                    raise ValueError("row count")
+            except (ValueError, pd.errors.ParserError):
+                arr = np.concatenate([_checked_frame(data, len(names), path, index + k, *head)
+                                      for k, (data, head) in enumerate(zip(datas, heads,
+                                                                            strict=True))])
+            offsets = np.cumsum([0] + [n for _, n in heads])
+            for k, (step, _) in enumerate(heads):
+                rows = arr[offsets[k]:offsets[k + 1]]
+                yield ContactFrame(step, names, rows)
+            index += len(heads)
+
+
+def _checked_frame(data: bytes, ncols: int, path: Path, index: int, step: int, n: int
+                   ) -> np.ndarray:
+    """One frame parsed alone: finds the frame at fault when a block fails to parse."""
+    try:
+        one = _parse_block(data, ncols)
+    except (ValueError, pd.errors.ParserError) as exc:
+        raise DumpFormatError(f"{path}: frame {index} (step {step}): {exc}") from None
+    if len(one) != n:
+        raise DumpFormatError(f"{path}: frame {index} (step {step}): {len(one)} rows, the "
+                              f"header says {n}")
+    return one
+
+
+def _columns_for(ncols: int, path: Path) -> list[str]:
+    for which in SETS:
+        if len(contact_columns(which)) + 1 == ncols:
+            return contact_columns(which)
+    raise DumpFormatError(f"{path}: {ncols} columns match no known pair/gran/local set "
+                          f"({', '.join(f'{w}: {len(contact_columns(w)) + 1}' for w in SETS)}); "
+                          "pass columns=")

@@ -57,7 +57,8 @@ def summarize_cessation(workdir: Path, plan: dict[str, Any]) -> dict[str, Any]:
     start = plan["step_steady_end"]
     rows: dict[int, dict[str, float]] = {}
     for name in ces["files"]:
-        for frame in iter_frames(workdir / name, required=["id", "y", "vx", "vy", "vz", "mass"]):
+        for frame in iter_frames(workdir / name, required=["id", "y", "vx", "vy", "vz", "mass"],
+                                 columns=ces["columns"]):
             if frame.step in rows:
                 continue  # a stage's first snapshot repeats the previous stage's last one
             bulk = ~np.isin(frame["id"].astype(int), wall)

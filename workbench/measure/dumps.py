@@ -70,13 +70,24 @@ def read_header(fh, path: Path, index: int) -> tuple[int, int, np.ndarray, list[
 
 
 def iter_frames(path: str | Path, required: list[str] | None = None,
-                fixed_count: bool = True, sort_by: str | None = "id") -> Iterator[Frame]:
+                fixed_count: bool = True, sort_by: str | None = "id",
+                columns: list[str] | None = None) -> Iterator[Frame]:
     """Yield the frames of a dump file in order.
 
     ``required`` columns must be present; with ``fixed_count`` every frame must hold the same
     number of rows as the first. Rows are sorted by ``sort_by`` when that column exists.
+    A binary dump (name ending in ``.bin``, see :mod:`.binary_dump`) stores no column names:
+    pass them as ``columns``; a text dump names its own (``columns`` is then ignored).
     """
     path = Path(path)
+    if str(path).endswith(".bin"):
+        from .binary_dump import iter_binary_frames
+
+        if columns is None:
+            raise DumpFormatError(f"{path}: a binary dump stores no column names; pass "
+                                  "columns= (the dump custom arguments)")
+        yield from iter_binary_frames(path, columns, required, fixed_count, sort_by)
+        return
     count0 = None
     with path.open() as fh:
         index = 0

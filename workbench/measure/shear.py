@@ -43,7 +43,7 @@ from workbench.cg import CoarseGrainer, Coordinates, atom_stress_fields
 
 from .dumps import iter_frames, read_ids
 from .stats import block_average
-from .volumes import sphere_bins_volume, sphere_slab_volume
+from .volumes import sphere_bins_total, sphere_slab_volume
 
 VOIGT = ("xx", "yy", "zz", "xy", "xz", "yz")
 
@@ -117,8 +117,7 @@ def _frame_measure(frame, wall: set[int] | np.ndarray, plan: dict[str, Any], edg
         out["sigma_yy"] = float(p[1, 1])
 
     # profiles across the gap (all grains, walls included, binned by exact volume / centre)
-    vol = sphere_bins_volume(y, r, edges)
-    acc["vol"] += vol.sum(axis=0)
+    acc["vol"] += sphere_bins_total(y, r, edges)
     idx = np.clip(np.searchsorted(edges, y, side="right") - 1, 0, len(edges) - 2)
     acc["mass"] += np.bincount(idx, weights=m, minlength=len(edges) - 1)
     acc["mvx"] += np.bincount(idx, weights=m * frame["vx"], minlength=len(edges) - 1)
@@ -196,7 +195,8 @@ def summarize_shear(workdir: Path, plan: dict[str, Any]) -> dict[str, Any]:
         required = ["id", "x", "y", "z", "vx", "vy", "vz", "radius", "mass"]
         last = -1
         for seg in segments:  # an extension's first snapshot repeats the previous last one
-            for frame in iter_frames(workdir / seg["particles"], required=required):
+            for frame in iter_frames(workdir / seg["particles"], required=required,
+                                     columns=plan["columns"].get("particles")):
                 if frame.step < plan["step_steady_start"] or frame.step > steady_end \
                         or frame.step <= last:
                     continue

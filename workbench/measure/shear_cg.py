@@ -29,9 +29,11 @@ def cg_profiles(workdir: Path, plan: dict[str, Any]) -> dict[str, Any]:
     grid = np.linspace(0.0, lengths[1], int(round(4 * lengths[1] / plan["d_mean"])) + 1)
     cg = CoarseGrainer(Coordinates(lengths, (True, False, True), axis=1, grid=grid),
                        Kernel("lucy", plan["d_mean"]))
-    particles = ParticleFrames(workdir / files["particles"], dt=plan["dt"])
+    particles = ParticleFrames(workdir / files["particles"], dt=plan["dt"],
+                               columns=plan["columns"].get("particles"))
     res = CoarseGrainedStress(particles, cg, contacts_path=workdir / files["contacts"],
-                              exclude_ids=walls).run().results
+                              exclude_ids=walls,
+                              contact_columns=plan["columns"]["contacts"]).run().results
     table = pd.DataFrame({"y_m": grid, "y_d": grid / plan["d_mean"]})
     for key in ("volume_fraction", "T_k", "P", "tau", "sigma_s", "coordination",
                 "translational_energy", "rotational_energy"):

@@ -185,6 +185,13 @@ OUTPUTS = {
                           lo=0, hi=10_000),
     "thermo_every": Field(int, 1000, "timesteps between LIGGGHTS thermo lines", lo=10,
                           hi=10_000_000),
+    "dump_format": Field(str, "binary", "particle snapshots of shear runs: 'binary' (exact "
+                         "doubles, no cost to the DEM; read by the workbench) or 'text' "
+                         "(readable by MDAnalysis, OVITO; costs the DEM ~30 %)",
+                         choices=("binary", "text")),
+    "contact_columns": Field(str, "stress", "contact dump (observable 'contacts'): 'stress' "
+                             "= pos id force (12 values), 'all' = every pair/gran/local "
+                             "value (35)", choices=("stress", "all")),
 }
 
 NUMERICS = {
