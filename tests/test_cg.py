@@ -195,3 +195,28 @@ def test_contact_reader_blocks_columns_and_bad_rows(tmp_path):
     path.write_text(text[0].replace(names, "c_pgl[1] c_pgl[2]"))
     with pytest.raises(DumpFormatError, match="match no known pair/gran/local set"):
         list(contact_frames(path))
+
+
+def test_lees_edwards_minimum_image_gives_the_sheared_lattice_stress():
+    """A simple-cubic lattice (spacing 1, periodic) whose images across the y faces are
+    displaced by an offset along x (Lees-Edwards), bonds along y to the neighbour above,
+    crossing the top face through the sheared image, with a tension 2 along each bond:
+    the exact contact stress is p_yy = -2 with every branch of length 1 (reference: the
+    lattice itself). Plain periodic images would give branches of length ~sqrt(1 + 0.3^2)."""
+    n, offset = 4, 0.3
+    g = np.arange(n) + 0.5
+    pos = np.stack(np.meshgrid(g, g, g, indexing="ij"), -1).reshape(-1, 3)
+    above = pos + [0.0, 1.0, 0.0]
+    top = above[:, 1] > n
+    above[top] -= [offset, n, 0.0]  # its copy in the box: the image at +L_y sits at +offset
+    above[:, 0] %= n
+    xi, xj = pos, above
+    f = np.tile([0.0, 2.0, 0.0], (len(pos), 1))  # on i from j: towards j (tension)
+    L = (float(n),) * 3
+    cg = CoarseGrainer(Coordinates(L, (True, True, True), lees_edwards=(0, 1, offset)))
+    p = cg.contact_fields(xi, xj, f)["contact_stress"][0]
+    assert np.allclose(p, np.diag([0.0, -2.0, 0.0]), atol=1e-12)
+    plain = CoarseGrainer(Coordinates(L, (True, True, True))).contact_fields(xi, xj, f)
+    assert not np.allclose(plain["contact_stress"][0], p, atol=1e-3)
+    with pytest.raises(ValueError, match="lees_edwards"):
+        Coordinates(L, (True, False, True), lees_edwards=(0, 1, offset))

@@ -103,3 +103,72 @@ def test_particle_readers_agree_text_and_binary(run, run_preset, tmp_path):
     f = tmp_path / "d"
     f.write_bytes(text)
     assert _count_frames(f) == 5 == _count_frames(f, chunk=7)  # markers cut by every chunk
+
+
+def test_frame_batches_give_the_frame_by_frame_numbers(run):
+    """Reference: the same analysis one frame at a time (batch=1); profiles periodic and not,
+    and the box average, with contacts."""
+    s, plan = run
+    jd = s["job_dir"]
+    lengths = tuple(plan["box"])
+    walls = np.union1d(read_ids(f"{jd}/wall_top.ids"), read_ids(f"{jd}/wall_bottom.ids"))
+    grid = np.linspace(0.0, lengths[1], 41)
+    for cg in (CoarseGrainer(Coordinates(lengths, (True, False, True), axis=1, grid=grid),
+                             Kernel("lucy", plan["d_mean"])),
+               CoarseGrainer(Coordinates(lengths, (True, False, True), axis=0,
+                                         grid=np.linspace(0.0, lengths[0], 17)),
+                             Kernel("gaussian", 0.5 * plan["d_mean"])),
+               CoarseGrainer(Coordinates(lengths, (True, False, True)))):
+        res = [CoarseGrainedStress(
+            ParticleFrames(f"{jd}/{plan['files']['particles']}", dt=plan["dt"],
+                           columns=plan["columns"]["particles"]), cg,
+            contacts_path=f"{jd}/dump.contacts", exclude_ids=walls, batch=b).run().results
+            for b in (1, 7)]
+        for key in ("P", "tau", "T_k", "coordination", "rotational_energy", "P_err",
+                    "volume_fraction"):
+            assert np.allclose(getattr(res[0], key), getattr(res[1], key), rtol=1e-12,
+                               atol=0, equal_nan=True), key
+        assert res[0].steady_start_frame == res[1].steady_start_frame
+    with pytest.raises(ValueError, match="batch"):
+        CoarseGrainedStress(ParticleFrames(f"{jd}/{plan['files']['particles']}",
+                                           dt=plan["dt"], columns=plan["columns"]["particles"]),
+                            cg, batch=0)
+
+
+def test_box_stress_of_each_frame_equals_liggghts_stress_atom(run):
+    """Reference: LIGGGHTS's own ``compute stress/atom`` (kinetic + pair) summed over the
+    central slab by ``compute reduce/region`` on the snapshot steps (series.txt). Taken about
+    zero mean flow, as LIGGGHTS's kinetic term is, the CG box average over the slab, kinetic
+    part from the particles plus contact part from the per-atom virial, equals it frame by
+    frame. fix ave/time writes 6 significant digits (3.8 has no format option), so the bound
+    is 1e-5 of the largest component, not the 1e-6 that the contact part alone meets (see
+    test_liggghts_shear.py)."""
+    from workbench.cg import atom_stress_fields
+    from workbench.measure.dumps import iter_frames
+    from workbench.measure.shear import read_series
+
+    s, plan = run
+    jd = s["job_dir"]
+    ser = read_series(f"{jd}/series.txt", plan["columns"]["series"]).set_index("step")
+    lx, _, lz = plan["box"]
+    y1, y2 = plan["slab"]
+    cg = CoarseGrainer(Coordinates((lx, y2 - y1, lz), (True, False, True)))
+    checked = 0
+    for f in iter_frames(f"{jd}/{plan['files']['particles']}",
+                         columns=plan["columns"]["particles"]):
+        if f.step not in ser.index:
+            continue
+        sel = (f["y"] >= y1) & (f["y"] <= y2)  # region block: centres, bounds inclusive
+        pos = np.stack([f["x"][sel], f["y"][sel], f["z"][sel]], axis=1)
+        vel = np.stack([f["vx"][sel], f["vy"][sel], f["vz"][sel]], axis=1)
+        kin = cg.particle_fields(pos, vel, f["mass"][sel], f["radius"][sel],
+                                 mean_velocity=np.zeros_like)["kinetic_stress"][0]
+        con = atom_stress_fields(cg, pos, np.stack([f[f"c_sp[{k}]"][sel] for k in
+                                                    range(1, 7)], axis=1))["contact_stress"][0]
+        row = ser.loc[f.step]
+        xx, yy, zz, xy, xz, yz = (row[f"slab_s{c}"] for c in ("xx", "yy", "zz", "xy", "xz",
+                                                               "yz"))
+        lig = -np.array([[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]]) / (lx * lz * (y2 - y1))
+        assert np.max(np.abs(kin + con - lig)) / np.max(np.abs(lig)) < 1e-5, f.step
+        checked += 1
+    assert checked >= 20

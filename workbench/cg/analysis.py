@@ -61,12 +61,15 @@ class CoarseGrainedStress(AnalysisBase):
     ``exclude_ids``: particles left out of the particle terms (e.g. wall layers).
     ``mean_velocity``: optional callable ``pos -> (n, 3)`` for the kinetic fluctuation.
     ``contact_columns``: names of the contact dump's values (default: told from their count,
-    see :func:`workbench.cg.readers.contact_frames`).
+    see :func:`workbench.cg.readers.contact_frames`); ``contact_block_bytes``: the contact
+    reader's read block, which bounds its memory; ``batch``: frames coarse-grained together
+    (memory grows with it, the result does not change).
     """
 
     def __init__(self, particles: ParticleFrames, cg: CoarseGrainer, contacts_path=None,
                  exclude_ids=None, mean_velocity=None, progress: bool = False,
-                 contact_columns: list[str] | None = None):
+                 contact_columns: list[str] | None = None, contact_block_bytes: int = 1 << 25,
+                 batch: int = 16):
         super().__init__(len(particles), progress)
         self.particles = particles
         self.cg = cg
@@ -74,40 +77,73 @@ class CoarseGrainedStress(AnalysisBase):
         self.exclude = None if exclude_ids is None else np.asarray(exclude_ids)
         self.mean_velocity = mean_velocity
         self.contact_columns = contact_columns
+        self.contact_block_bytes = contact_block_bytes
+        if batch < 1:
+            raise ValueError(f"batch {batch!r}; allowed an integer >= 1")
+        self.batch = int(batch)
 
     def _prepare(self):
         self._rows: list[dict] = []
+        self._pending: list = []
 
     def _frames(self, start, stop, step):
         pf = self.particles.frames(start, stop, step)
         if self.contacts_path is None:
             return ((p, None) for p in pf)
-        cf = contact_frames(self.contacts_path, self.contact_columns)
+        cf = contact_frames(self.contacts_path, self.contact_columns, self.contact_block_bytes)
         return _align(pf, cf)
 
     def _single_frame(self, index, frame):
-        pf, cf = frame
-        keep = np.ones(len(pf.ids), bool) if self.exclude is None else ~np.isin(pf.ids,
-                                                                               self.exclude)
+        """Queue the frame; every ``batch`` frames are coarse-grained together (one set of
+        numpy calls for the batch, the same numbers as frame by frame)."""
+        self._pending.append(frame)
+        if len(self._pending) >= self.batch:
+            self._flush()
+
+    def _flush(self):
+        frames, self._pending = self._pending, []
+        if not frames:
+            return
+        n_frames = len(frames)
+        parts = []
+        for pf, _ in frames:
+            keep = np.ones(len(pf.ids), bool) if self.exclude is None else \
+                ~np.isin(pf.ids, self.exclude)
+            parts.append((pf, keep))
+        label = np.repeat(np.arange(n_frames), [int(k.sum()) for _, k in parts])
+
+        def cat(get):
+            return np.concatenate([get(pf)[keep] for pf, keep in parts])
+
         omega = None
-        if "omegax" in pf.extra:
-            omega = np.stack([pf.extra[f"omega{a}"][keep] for a in "xyz"], axis=1)
-        fields = self.cg.particle_fields(pf.pos[keep], pf.vel[keep], pf.extra["mass"][keep],
-                                         pf.extra["radius"][keep], self.mean_velocity, omega)
+        if "omegax" in frames[0][0].extra:
+            omega = np.stack([cat(lambda f, a=a: f.extra[f"omega{a}"]) for a in "xyz"], axis=1)
+        fields = self.cg.particle_fields(cat(lambda f: f.pos), cat(lambda f: f.vel),
+                                         cat(lambda f: f.extra["mass"]),
+                                         cat(lambda f: f.extra["radius"]), self.mean_velocity,
+                                         omega, frame=label, n_frames=n_frames)
         stress = fields["kinetic_stress"].copy()
-        if cf is not None:
-            con = self.cg.contact_fields(cf[["x1", "y1", "z1"]], cf[["x2", "y2", "z2"]],
-                                         cf[["fx", "fy", "fz"]])
+        if frames[0][1] is not None:
+            cfs = [cf for _, cf in frames]
+            clabel = np.repeat(np.arange(n_frames), [len(cf) for cf in cfs])
+            con = self.cg.contact_fields(*(np.concatenate([cf[c] for cf in cfs]) for c in
+                                           (["x1", "y1", "z1"], ["x2", "y2", "z2"],
+                                            ["fx", "fy", "fz"])),
+                                         frame=clabel, n_frames=n_frames)
             fields["contact_stress"] = con["contact_stress"]
             with np.errstate(invalid="ignore", divide="ignore"):
                 fields["coordination"] = 2 * con["contact_density"] / fields["count"]
             stress = stress + con["contact_stress"]
         fields["stress"] = stress
         fields.update(invariants(stress))
-        fields["step"] = pf.step
-        self._rows.append(fields)
+        rows = len(fields["density"]) // n_frames
+        for b, (pf, _) in enumerate(frames):
+            one = {k: v[b * rows:(b + 1) * rows] for k, v in fields.items()}
+            one["step"] = pf.step
+            self._rows.append(one)
 
     def _conclude(self):
+        self._flush()
         P = np.array([np.mean(r["P"]) for r in self._rows])
         start = mser_start(P)
         keep = self._rows[start:]

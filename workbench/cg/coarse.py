@@ -35,6 +35,19 @@ class Coordinates:
     axis: int | None = None
     grid: np.ndarray | None = None
     origin: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    #: sheared-periodic (Lees-Edwards) boundaries: ``(flow axis, gradient axis, offset)``, the
+    #: image across the gradient axis's upper face displaced by ``offset`` (m) along the flow
+    #: axis (LAMMPS's tilt ``xy`` for flow x, gradient y). None: plain periodic. It enters the
+    #: branch vectors; particle velocities are not shifted across the sheared faces, so a
+    #: kinetic profile along the gradient axis is exact only a kernel width from them.
+    lees_edwards: tuple[int, int, float] | None = None
+
+    def __post_init__(self):
+        if self.lees_edwards is not None:
+            a, b, _ = self.lees_edwards
+            if a == b or not (self.periodic[a] and self.periodic[b]):
+                raise ValueError(f"lees_edwards {self.lees_edwards!r}: needs two different "
+                                 "periodic axes (flow, gradient)")
 
     @property
     def volume(self) -> float:
@@ -55,8 +68,21 @@ class Coordinates:
         return s
 
 
-def minimum_image(d: np.ndarray, lengths, periodic) -> np.ndarray:
+def minimum_image(d: np.ndarray, lengths, periodic, lees_edwards=None) -> np.ndarray:
+    """Minimum-image separations ``d`` (n, 3). With ``lees_edwards = (a, b, offset)`` a
+    separation wrapped by ``n`` periods along the gradient axis ``b`` is shifted by
+    ``-n offset`` along the flow axis ``a`` first (the sheared images), then wrapped along ``a``.
+
+    >>> dx = minimum_image(np.array([[-0.29, -0.97, 0.0]]), (1, 1, 1), (True,) * 3, (0, 1, 0.3))
+    >>> np.round(dx, 12).tolist()   # the neighbour across the sheared face
+    [[0.01, 0.03, 0.0]]
+    """
     d = np.array(d, dtype=float, copy=True)
+    if lees_edwards is not None:
+        a, b, offset = lees_edwards
+        n = np.round(d[:, b] / lengths[b])
+        d[:, b] -= lengths[b] * n
+        d[:, a] -= offset * n
     for k in range(3):
         if periodic[k]:
             d[:, k] -= lengths[k] * np.round(d[:, k] / lengths[k])
@@ -81,8 +107,9 @@ class CoarseGrainer:
         return support_pairs(self.c.grid, centre, reach, self._period) if self._sparse \
             else None
 
-    def _matrix(self, point, item, values, n_items: int) -> sparse.csr_array:
-        return sparse.csr_array((values, (point, item)), shape=(len(self.c.grid), n_items))
+    def _matrix(self, pairs, values, n_items: int) -> sparse.csc_array:
+        """(points x items) CSC matrix straight from the item-sorted pairs (no conversion)."""
+        return sparse.csc_array((values, pairs[0], pairs[3]), shape=(len(self.c.grid), n_items))
 
     def _weights(self, pos: np.ndarray):
         """(n_points, n) kernel weights per unit volume (or (1, n) = 1/V for a box); sparse
@@ -93,10 +120,21 @@ class CoarseGrainer:
         pairs = self._pairs(coord, self.k.cutoff)
         if pairs is None:
             return self.k.weight(self.c.offsets(coord)) / self.c.area
-        point, item, s = pairs
-        return self._matrix(point, item, self.k.weight(s) / self.c.area, len(pos))
+        return self._matrix(pairs, self.k.weight(pairs[2]) / self.c.area, len(pos))
 
-    def particle_fields(self, pos, vel, mass, radius, mean_velocity=None, omega=None
+    def _expand(self, w, frame: np.ndarray | None, n_frames: int):
+        """Weights of items from several frames at once: the (P, n) matrix becomes
+        (n_frames P, n), item ``i`` feeding the rows of its frame ``frame[i]``."""
+        if frame is None:
+            return w
+        w = sparse.csc_array(w)
+        p = w.shape[0]
+        cols = np.repeat(np.arange(w.shape[1]), np.diff(w.indptr))
+        return sparse.csc_array((w.data, w.indices + frame[cols] * p, w.indptr),
+                                shape=(n_frames * p, w.shape[1]))
+
+    def particle_fields(self, pos, vel, mass, radius, mean_velocity=None, omega=None,
+                        frame: np.ndarray | None = None, n_frames: int = 1
                         ) -> dict[str, np.ndarray]:
         """Density, volume fraction, momentum, velocity, kinetic stress, T_k and, with the
         angular velocities ``omega``, the rotational fluctuation energy density
@@ -106,8 +144,12 @@ class CoarseGrainer:
         ``mean_velocity``: a callable ``pos -> (n, 3)`` giving the mean flow at each particle;
         by default the coarse-grained velocity itself (interpolated on the grid, or the box
         mean).
+
+        ``frame`` / ``n_frames``: the particles of ``n_frames`` snapshots at once, ``frame[i]``
+        the snapshot of particle ``i``; every field then has ``n_frames`` blocks of rows, one
+        per snapshot (the same numbers as one call per snapshot, with one set of numpy calls).
         """
-        w = self._weights(pos)
+        w = self._expand(self._weights(pos), frame, n_frames)
         n = len(pos)
         # one (P, n) @ (n, k) product per stage instead of one per field
         cols = [mass[:, None], (4.0 / 3.0 * np.pi * radius**3)[:, None], mass[:, None] * vel,
@@ -121,13 +163,13 @@ class CoarseGrainer:
             velocity = mom / rho[:, None]
             mean_w = first[:, 7:10] / first[:, 6:7] if omega is not None else None
         if mean_velocity is None:
-            u = self._at(pos, velocity)
+            u = self._at(pos, velocity, frame)
         else:
             u = mean_velocity(pos)
         dv = vel - u
         second = [mass[:, None] * (dv[:, :, None] * dv[:, None, :]).reshape(-1, 9)]
         if omega is not None:
-            dw = omega - self._at(pos, mean_w)
+            dw = omega - self._at(pos, mean_w, frame)
             second.append((inertia * np.sum(dw * dw, axis=1))[:, None])
         prod = w @ np.hstack(second)
         kin = prod[:, :9].reshape(-1, 3, 3)
@@ -140,22 +182,30 @@ class CoarseGrainer:
             out["rotational_energy"] = 0.5 * prod[:, 9]
         return out
 
-    def _at(self, pos: np.ndarray, field: np.ndarray) -> np.ndarray:
+    def _at(self, pos: np.ndarray, field: np.ndarray, frame: np.ndarray | None = None
+            ) -> np.ndarray:
         """A field on the grid (P, k) at the particles (n, k): linear interpolation along the
         resolved axis (held constant beyond the grid's ends, as ``np.interp``), or the box
-        value."""
+        value; with ``frame``, each particle reads the block of rows of its snapshot."""
         if self.c.axis is None:
-            return np.broadcast_to(field[0], (len(pos), field.shape[1]))
+            if frame is None:
+                return np.broadcast_to(field[0], (len(pos), field.shape[1]))
+            return field[frame]
         g = self.c.grid
         x = pos[:, self.c.axis]
         i = np.clip(np.searchsorted(g, x, side="right") - 1, 0, len(g) - 2)
         t = np.clip((x - g[i]) / (g[i + 1] - g[i]), 0.0, 1.0)[:, None]
+        if frame is not None:
+            row = i + frame * len(g)
+            return (1.0 - t) * field[row] + t * field[row + 1]
         return (1.0 - t) * field[i] + t * field[i + 1]
 
-    def contact_fields(self, xi: np.ndarray, xj: np.ndarray, force: np.ndarray
+    def contact_fields(self, xi: np.ndarray, xj: np.ndarray, force: np.ndarray,
+                       frame: np.ndarray | None = None, n_frames: int = 1
                        ) -> dict[str, np.ndarray]:
-        """Contact stress ``sum_c f (x) l psi_c`` and the contact count density."""
-        branch = minimum_image(xi - xj, self.c.lengths, self.c.periodic)
+        """Contact stress ``sum_c f (x) l psi_c`` and the contact count density
+        (``frame`` / ``n_frames`` as in :meth:`particle_fields`)."""
+        branch = minimum_image(xi - xj, self.c.lengths, self.c.periodic, self.c.lees_edwards)
         if self.c.axis is None:
             psi = np.full((1, len(xi)), 1.0 / self.c.volume)
         else:
@@ -169,10 +219,11 @@ class CoarseGrainer:
                 s_mid = self.c.offsets(mid)
                 psi = self.k.segment(s_mid - half, s_mid + half) / self.c.area
             else:
-                point, item, s_mid = pairs
+                _, item, s_mid, _ = pairs
                 h = half[item]
-                psi = self._matrix(point, item, self.k.segment(s_mid - h, s_mid + h)
-                                   / self.c.area, len(xi))
+                psi = self._matrix(pairs, self.k.segment(s_mid - h, s_mid + h) / self.c.area,
+                                   len(xi))
+        psi = self._expand(psi, frame, n_frames)
         stress = (psi @ (force[:, :, None] * branch[:, None, :]).reshape(-1, 9)).reshape(-1, 3, 3)
         return {"contact_stress": stress, "contact_density": psi @ np.ones(len(xi))}
 

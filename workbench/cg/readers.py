@@ -151,21 +151,29 @@ class ContactFrame:
         return pd.DataFrame(self.array, columns=self.columns, copy=False)
 
 
-def _contact_header(raw: bytes, path: Path, index: int) -> tuple[int, int, int, bytes]:
-    """``(step, rows, values per row, data bytes)`` of one frame's bytes."""
-    parts = raw.split(b"\n", 9)
+def _contact_header(buf: bytes, a: int, b: int, path: Path, index: int
+                    ) -> tuple[int, int, int, int]:
+    """``(step, rows, values per row, offset of the first row)`` of the frame ``buf[a:b]``,
+    read line by line in place (no copy of the frame)."""
+    lines, pos = [], a
+    for _ in range(9):
+        e = buf.find(b"\n", pos, b)
+        if e == -1:
+            raise DumpFormatError(f"{path}: frame {index}: truncated header")
+        lines.append(buf[pos:e])
+        pos = e + 1
     try:
-        if not (parts[0].startswith(b"ITEM: TIMESTEP") and parts[2].startswith(b"ITEM: NUMBER")
-                and parts[4].startswith(b"ITEM: BOX") and parts[8].startswith(b"ITEM: ")):
+        if not (lines[0].startswith(b"ITEM: TIMESTEP") and lines[2].startswith(b"ITEM: NUMBER")
+                and lines[4].startswith(b"ITEM: BOX") and lines[8].startswith(b"ITEM: ")):
             raise ValueError("bad header")
-        step, n = int(parts[1]), int(parts[3])
-    except (IndexError, ValueError):
-        raise DumpFormatError(f"{path}: frame {index}: truncated or bad header") from None
-    return step, n, len(parts[8].split()) - 2, parts[9] if len(parts) > 9 else b""
+        step, n = int(lines[1]), int(lines[3])
+    except ValueError:
+        raise DumpFormatError(f"{path}: frame {index}: bad header") from None
+    return step, n, len(lines[8].split()) - 2, pos
 
 
 def _parse_block(data: bytes, ncols: int) -> np.ndarray:
-    if not data.strip():
+    if not data or data.isspace():
         return np.empty((0, ncols))
     arr = pd.read_csv(io.BytesIO(data), sep=" ", header=None, engine="c",
                       usecols=range(ncols), dtype=np.float64).to_numpy()
@@ -178,10 +186,9 @@ def contact_frames(path: str | Path, columns: list[str] | None = None,
                    chunk_bytes: int = 1 << 25) -> Iterator[ContactFrame]:
     """Frames of a ``dump local`` file of ``compute pair/gran/local``; ``columns`` names the
     values after the index column (default: the workbench's ``stress`` or ``all`` set, told
-    apart by their count). The numeric blocks of all frames in a read block of
-    ``chunk_bytes`` go through one call of pandas' C parser (no per-line Python); a truncated
-    frame, a wrong column count or a short row is a :class:`DumpFormatError` naming the file
-    and the frame."""
+    apart by their count). The rows of all frames complete in a read block of ``chunk_bytes``
+    go through one call of pandas' C parser (no per-line Python); a truncated frame, a wrong
+    column count or a short row is a :class:`DumpFormatError` naming the file and the frame."""
     path = Path(path)
     mark = b"ITEM: TIMESTEP"
     index = 0
@@ -190,16 +197,16 @@ def contact_frames(path: str | Path, columns: list[str] | None = None,
         while not eof or buf:
             block = fh.read(chunk_bytes) if not eof else b""
             eof = eof or not block
-            buf += block
+            buf = buf + block if buf else block
             starts = []
             pos = buf.find(mark)
-            if pos > 0 and buf[:pos].strip():
+            if pos > 0 and not buf[:pos].isspace():
                 raise DumpFormatError(f"{path}: frame {index}: expected 'ITEM: TIMESTEP'")
             while pos != -1:
                 starts.append(pos)
                 pos = buf.find(mark, pos + len(mark))
             if not starts:
-                if buf.strip():
+                if buf and not buf.isspace():
                     raise DumpFormatError(f"{path}: frame {index}: expected 'ITEM: TIMESTEP'")
                 return
             ends = starts[1:] + [len(buf)]
@@ -207,34 +214,40 @@ def contact_frames(path: str | Path, columns: list[str] | None = None,
                 starts, ends = starts[:-1], ends[:-1]
                 if not starts:
                     continue
-            heads, datas = [], []
+            heads, datas, view = [], [], memoryview(buf)
             for a, b in zip(starts, ends, strict=True):
-                step, n, ncols, data = _contact_header(buf[a:b], path, index + len(heads))
+                k = index + len(heads)
+                step, n, ncols, first = _contact_header(buf, a, b, path, k)
                 if columns is None:
                     columns = _columns_for(ncols, path)
                 if ncols != len(columns) + 1:
-                    raise DumpFormatError(f"{path}: frame {index + len(heads)} (step {step}): "
-                                          f"{ncols} columns, expected {len(columns) + 1}")
-                lines = data.count(b"\n")
-                if lines < n or (n == 0 and data.strip()):
-                    raise DumpFormatError(f"{path}: frame {index + len(heads)} (step {step}): "
-                                          f"truncated, {lines} of {n} rows")
+                    raise DumpFormatError(f"{path}: frame {k} (step {step}): {ncols} columns, "
+                                          f"expected {len(columns) + 1}")
+                rows = buf.count(b"\n", first, b)
+                if rows < n:
+                    raise DumpFormatError(f"{path}: frame {k} (step {step}): truncated, "
+                                          f"{rows} of {n} rows")
+                if rows > n:
+                    raise DumpFormatError(f"{path}: frame {k} (step {step}): {rows} lines, "
+                                          f"the header says {n} rows")
                 heads.append((step, n))
-                datas.append(data)
-            buf = buf[ends[-1]:]
+                datas.append(view[first:b])  # the rows, not copied
             names = ["index", *columns]
-            try:
+            total = sum(n for _, n in heads)
+            try:  # one copy: the rows of all frames joined, then one parse
                 arr = _parse_block(b"".join(datas), len(names))
-                if len(arr) != sum(n for _, n in heads):
+                if len(arr) != total:
                     raise ValueError("row count")
             except (ValueError, pd.errors.ParserError):
-                arr = np.concatenate([_checked_frame(data, len(names), path, index + k, *head)
+                arr = np.concatenate([_checked_frame(bytes(data), len(names), path, index + k,
+                                                     *head)
                                       for k, (data, head) in enumerate(zip(datas, heads,
                                                                             strict=True))])
-            offsets = np.cumsum([0] + [n for _, n in heads])
+            del datas, view
+            buf = buf[ends[-1]:]
+            offsets = np.cumsum([0] + [h[1] for h in heads])
             for k, (step, _) in enumerate(heads):
-                rows = arr[offsets[k]:offsets[k + 1]]
-                yield ContactFrame(step, names, rows)
+                yield ContactFrame(step, names, arr[offsets[k]:offsets[k + 1]])
             index += len(heads)
 
 

@@ -9,12 +9,12 @@ carries the offset ``s = grid - c`` of that image, which equals the minimum-imag
 that (the caller then falls back to the dense computation).
 
 >>> g = np.linspace(0.0, 1.0, 11)
->>> p, i, s = support_pairs(g, np.array([0.5]), np.array([0.15]), period=None)
+>>> p, i, s, ptr = support_pairs(g, np.array([0.5]), np.array([0.15]), period=None)
 >>> p.tolist(), np.round(s, 12).tolist()
 ([4, 5, 6], [-0.1, 0.0, 0.1])
->>> p, i, s = support_pairs(g, np.array([0.02]), np.array([0.05]), period=1.0)
->>> p.tolist(), np.round(s, 12).tolist()         # the image at 1.02 reaches the point 1.0
-([0, 10], [-0.02, -0.02])
+>>> p, i, s, ptr = support_pairs(g, np.array([0.02]), np.array([0.05]), period=1.0)
+>>> p.tolist(), np.round(s, 12).tolist()   # point 10 (at 1.0) is the image of point 0
+([10, 0], [-0.02, -0.02])
 """
 
 from __future__ import annotations
@@ -24,28 +24,39 @@ import numpy as np
 
 def _ranges(grid: np.ndarray, centre: np.ndarray, reach: np.ndarray
             ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Pairs sorted by item: ``(point, item, indptr)``, item ``k`` owning the pairs
+    ``indptr[k]:indptr[k + 1]``."""
     lo = np.searchsorted(grid, centre - reach, side="left")
     hi = np.searchsorted(grid, centre + reach, side="right")
     counts = np.maximum(hi - lo, 0)
-    item = np.repeat(np.arange(len(centre)), counts)
+    indptr = np.zeros(len(centre) + 1, dtype=np.int64)
+    np.cumsum(counts, out=indptr[1:])
     # point index: lo of the item plus 0, 1, ... within its run
-    starts = np.cumsum(counts) - counts
-    point = np.repeat(lo, counts) + np.arange(counts.sum()) - np.repeat(starts, counts)
-    return point, item, grid[point] - centre[item]
+    point = np.arange(indptr[-1]) - np.repeat(indptr[:-1] - lo, counts)
+    return point, np.repeat(np.arange(len(centre)), counts), indptr
 
 
 def support_pairs(grid: np.ndarray, centre: np.ndarray, reach: np.ndarray,
-                  period: float | None) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
-    """``(point, item, offset)`` of every grid point within ``reach`` of an item's centre
-    (grid sorted ascending). ``period``: the length of a periodic axis, or None. Returns None
-    when a reach is not below half the period (pairs with two images)."""
+                  period: float | None
+                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None:
+    """``(point, item, offset, indptr)`` of every grid point within ``reach`` of an item's
+    centre (grid sorted ascending), sorted by item: item ``k`` owns the pairs
+    ``indptr[k]:indptr[k + 1]`` (the column pointers of a sparse CSC matrix). ``period``: the
+    length of a periodic axis, or None. Returns None when a reach is not below half the
+    period (pairs with two images)."""
     centre = np.asarray(centre, dtype=float)
     reach = np.broadcast_to(np.asarray(reach, dtype=float), centre.shape)
     if period is None:
-        return _ranges(grid, centre, reach)
+        point, item, indptr = _ranges(grid, centre, reach)
+        return point, item, grid[point] - centre[item], indptr
     if len(reach) and float(np.max(reach)) >= 0.5 * period:
         return None
     centre = centre - period * np.floor((centre - grid[0]) / period)  # into [g0, g0 + L)
+    # the grid's periodic images around [g0, g0 + L), searched in one sorted array
     images = range(-1, int(np.ceil((grid[-1] - grid[0]) / period)) + 1)
-    parts = [_ranges(grid, centre + k * period, reach) for k in images]
-    return tuple(np.concatenate([p[k] for p in parts]) for k in range(3))
+    ext = np.concatenate([grid + k * period for k in images])
+    index = np.tile(np.arange(len(grid)), len(images))
+    order = np.argsort(ext, kind="stable")
+    ext, index = ext[order], index[order]
+    point, item, indptr = _ranges(ext, centre, reach)
+    return index[point], item, ext[point] - centre[item], indptr

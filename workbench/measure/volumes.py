@@ -54,7 +54,7 @@ def sphere_bins_total(center, radius, edges) -> np.ndarray:
     order = np.argsort(top)
     below = np.concatenate([[0.0], np.cumsum(full[order])])[
         np.searchsorted(top[order], e, side="right")]
-    edge, sphere, s = support_pairs(e, c, r, period=None)
+    edge, sphere, s, _ = support_pairs(e, c, r, period=None)
     inside = np.abs(s) < r[sphere]  # the edge cuts the sphere
     rr = r[sphere][inside]
     ss = s[inside]
