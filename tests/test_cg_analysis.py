@@ -42,9 +42,15 @@ def test_box_average_matches_the_summary_and_profile_is_uniform(run):
     r = prof.results
     assert r.n_frames >= 20 and 0 <= r.steady_start_frame < 40
     inner = (grid > y1) & (grid < y2)
-    # momentum balance: tau(y) uniform across the central slab within 3 standard errors of
-    # the slab-mean and 10 %
-    tau = r.tau[inner]
+    # momentum balance: tau(y) uniform across the gap (from a kernel width off the wall layers
+    # inwards) within 3 of its standard errors and 10 %. The errors include the fluctuation
+    # common to all points, so the first bound is the weaker one (ci-shear with contacts: 0.8 sigma
+    # and 3.8 % at most, over 43 points)
+    lo, hi = plan["bulk"]
+    gap = (grid >= lo + plan["d_mean"]) & (grid <= hi - plan["d_mean"])
+    tau, tau_err = r.tau[gap], r.tau_err[gap]
+    assert gap.sum() > 30
+    assert np.all(np.abs(tau - tau.mean()) < 3 * tau_err)
     assert np.max(np.abs(tau / tau.mean() - 1)) < 0.1
     # the slab-averaged CG pressure agrees with the summary's slab P within 5 % (different
     # spatial weighting: kernel vs grain centre; damping forces re-evaluated by the dump)

@@ -38,6 +38,8 @@ def test_presets_are_bundled_and_valid():
     ("protocol.shear_rate", 0.0, "0 < value"),
     ("numerics.timestep_fraction", 0.5, f"0 < value <= {MAX_TIMESTEP_FRACTION:g}"),
     ("numerics.timestep_fraction", 0.0, "0 < value"),
+    ("outputs.dump_format", "hdf5", "one of 'binary', 'text'"),
+    ("outputs.contact_columns", "some", "one of 'stress', 'all'"),
 ])
 def test_out_of_range_values_name_key_value_and_range(key, value, expect):
     err = refused("ci-shear", **{key: value})

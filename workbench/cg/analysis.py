@@ -20,6 +20,11 @@ from workbench.measure.steady import mser_start
 from .coarse import CoarseGrainer, invariants
 from .readers import ParticleFrames, contact_frames
 
+#: the per-frame fields kept for the time averages (with the stress tensor): the memory that
+#: grows with the frame count: 18 values (these 9 and the 9 of the tensor) per point and frame
+SERIES = ("density", "volume_fraction", "T_k", "P", "tau", "sigma_s", "coordination",
+          "translational_energy", "rotational_energy")
+
 #: every pair/gran/local column (c_pgl[1..35]), the templates' ``contact_columns = "all"``
 PGL = contact_columns("all")
 
@@ -137,8 +142,9 @@ class CoarseGrainedStress(AnalysisBase):
         fields["stress"] = stress
         fields.update(invariants(stress))
         rows = len(fields["density"]) // n_frames
-        for b, (pf, _) in enumerate(frames):
-            one = {k: v[b * rows:(b + 1) * rows] for k, v in fields.items()}
+        kept = [k for k in (*SERIES, "stress") if k in fields]
+        for b, (pf, _) in enumerate(frames):  # copies: the batch's arrays are freed
+            one = {k: fields[k][b * rows:(b + 1) * rows].copy() for k in kept}
             one["step"] = pf.step
             self._rows.append(one)
 
@@ -149,8 +155,7 @@ class CoarseGrainedStress(AnalysisBase):
         keep = self._rows[start:]
         out = {"steady_start_frame": start, "n_frames": len(keep),
                "steps": np.array([r["step"] for r in self._rows])}
-        for key in ("density", "volume_fraction", "T_k", "P", "tau", "sigma_s",
-                    "coordination", "translational_energy", "rotational_energy"):
+        for key in SERIES:
             if key not in keep[0]:
                 continue
             series = np.array([r[key] for r in keep])  # (frames, points)

@@ -1,8 +1,8 @@
 """Reader for LIGGGHTS 3.8 binary ``dump custom`` files (a dump file name ending in ``.bin``).
 
-Text dumps at full precision cost the DEM itself about 30 % of its wall time on the ci-shear
-scene (``sprintf`` of ``%.17g``) and their parsing another ~15 %; binary dumps cost neither,
-and keep every double exactly.
+On the ci-shear scene a full-precision (``%.17g``) text particle dump costs the DEM up to ~11 %
+of its wall time and reading it back ~10 %; a binary dump costs neither measurably and keeps
+every double exactly (``benchmarks/results/cg_cost.md``).
 
 Layout of one frame, as written by ``DumpCustom::header_binary`` / ``write_binary`` of the
 LAMMPS version LIGGGHTS 3.8 is built on (native byte order, ``bigint`` = int64)::

@@ -228,8 +228,11 @@ def extra_sections(results: Path) -> tuple[dict[str, Any], list[str]]:
             f"{r['width_d']:g} d: tau {100 * (r['tau_slab'] / ref['tau_slab'] - 1):+.2f} %, "
             f"P {100 * (r['P_slab'] / ref['P_slab'] - 1):+.2f} %, spread of tau across the "
             f"slab {100 * r['tau_spread']:.1f} %, {r['cg_wall_s']:.2f} s" for r in rows)
-            + ". The width changes the cost little and the slab values by < 0.5 %; it only "
-            "smooths the profile.")
+            + f". From the narrowest to the widest kernel the CG costs "
+            f"{rows[-1]['cg_wall_s'] / ref['cg_wall_s']:.1f}x (sparse weights: work grows "
+            f"with the points within the cutoff) and the slab values move by at most "
+            f"{100 * max(abs(r[k] / ref[k] - 1) for r in rows for k in ('tau_slab', 'P_slab')):.1f}"
+            " %; the width mainly smooths the profile.")
     gsh = results / "gsh_accuracy.json"
     if gsh.exists():
         g = json.loads(gsh.read_text())

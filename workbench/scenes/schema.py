@@ -187,7 +187,8 @@ OUTPUTS = {
                           hi=10_000_000),
     "dump_format": Field(str, "binary", "particle snapshots of shear runs: 'binary' (exact "
                          "doubles, no cost to the DEM; read by the workbench) or 'text' "
-                         "(readable by MDAnalysis, OVITO; costs the DEM ~30 %)",
+                         "(readable by MDAnalysis, OVITO; writing and reading it cost ~10 % "
+                         "of the DEM each)",
                          choices=("binary", "text")),
     "contact_columns": Field(str, "stress", "contact dump (observable 'contacts'): 'stress' "
                              "= pos id force (12 values), 'all' = every pair/gran/local "
