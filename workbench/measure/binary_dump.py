@@ -24,7 +24,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .dumps import DumpFormatError, Frame
+from .dumps import DumpFormatError, Frame, same_count
 
 _HEAD = np.dtype([("step", "<i8"), ("natoms", "<i8"), ("triclinic", "<i4"),
                   ("boundary", "<i4", (6,)), ("box", "<f8", (6,))])
@@ -85,11 +85,7 @@ def iter_binary_frames(path: str | Path, columns: list[str], required: list[str]
                 raise DumpFormatError(f"{path}: frame {index} (step {step}): {size_one} values "
                                       f"per atom, but {len(columns)} column names were given")
             if fixed_count:
-                if count0 is None:
-                    count0 = natoms
-                elif natoms != count0:
-                    raise DumpFormatError(f"{path}: frame {index} (step {step}): {natoms} "
-                                          f"atoms, but the first frame has {count0}")
+                count0 = same_count(count0, natoms, path, index, step, "atoms")
             chunks = []
             for _ in range(nchunks):
                 (n,) = np.frombuffer(_read(fh, 4, path, index, "chunk size"), _INT)

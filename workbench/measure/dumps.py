@@ -40,6 +40,16 @@ class Frame:
         return Frame(self.step, self.box, self.columns, self.data[mask])
 
 
+def same_count(count0: int | None, n: int, path: Path, index: int, step: int, what: str
+               ) -> int:
+    """The first frame's row count, checked against frame ``index`` (a dump whose particle
+    count changed is refused, naming the file and the frame)."""
+    if count0 is not None and n != count0:
+        raise DumpFormatError(f"{path}: frame {index} (step {step}): {n} {what}, but the first "
+                              f"frame has {count0}")
+    return n if count0 is None else count0
+
+
 def read_header(fh, path: Path, index: int) -> tuple[int, int, np.ndarray, list[str]] | None:
     """The next frame header of a dump (custom or local): ``(step, rows, box, columns)``, or
     None at the end of the file."""
@@ -101,11 +111,7 @@ def iter_frames(path: str | Path, required: list[str] | None = None,
                     raise DumpFormatError(f"{path}: frame {index} (step {step}): missing column "
                                           f"{col!r} (has {', '.join(columns)})")
             if fixed_count:
-                if count0 is None:
-                    count0 = n
-                elif n != count0:
-                    raise DumpFormatError(f"{path}: frame {index} (step {step}): {n} rows, but "
-                                          f"the first frame has {count0}")
+                count0 = same_count(count0, n, path, index, step, "rows")
             lines = list(islice(fh, n))
             if len(lines) < n:
                 raise DumpFormatError(f"{path}: frame {index} (step {step}): truncated, "

@@ -44,24 +44,34 @@ def block_average(x, min_blocks: int = 8) -> BlockEstimate:
         return BlockEstimate(math.nan, math.nan, 0, 0)
     if n < 2:
         return BlockEstimate(float(x[0]), math.nan, 1, 1)
-    levels: list[tuple[float, float, int, int]] = []
-    y, size = x, 1
-    while len(y) >= min(min_blocks, n):
-        m = len(y)
-        se = float(np.std(y, ddof=1) / math.sqrt(m))
+    return _plateau(x[None, :], min_blocks)[0]
+
+
+def _plateau(y: np.ndarray, min_blocks: int) -> list[BlockEstimate]:
+    """The blocking levels of every row of the finite (k, n >= 2) array ``y`` (one series per
+    row, reduced along contiguous rows: the same sums as for a lone series) and, per series,
+    the first level whose successor is not larger by more than one standard error."""
+    y = np.ascontiguousarray(y)
+    n = y.shape[1]
+    means = np.mean(y, axis=1)
+    levels = []  # (se per series, its error, blocks, block size)
+    size = 1
+    while y.shape[1] >= min(min_blocks, n):
+        m = y.shape[1]
+        se = np.std(y, axis=1, ddof=1) / math.sqrt(m)
         levels.append((se, se / math.sqrt(2 * (m - 1)), m, size))
         if m < 2 * min_blocks:
             break
         half = m // 2
-        y = 0.5 * (y[: 2 * half : 2] + y[1 : 2 * half : 2])
+        y = 0.5 * (y[:, : 2 * half : 2] + y[:, 1 : 2 * half : 2])
         size *= 2
-    chosen = levels[-1]
-    for cur, nxt in zip(levels, levels[1:], strict=False):
-        if nxt[0] - cur[0] <= cur[1]:
-            chosen = cur if cur[0] >= nxt[0] else nxt
-            break
-    se, _, m, size = chosen
-    return BlockEstimate(float(np.mean(x)), se, m, size)
+    pick = np.full(len(means), -1)
+    for k, (cur, nxt) in enumerate(zip(levels, levels[1:], strict=False)):
+        hit = (pick < 0) & (nxt[0] - cur[0] <= cur[1])
+        pick[hit] = np.where(cur[0][hit] >= nxt[0][hit], k, k + 1)
+    chosen = np.where(pick >= 0, pick, len(levels) - 1)
+    return [BlockEstimate(float(means[c]), float(levels[k][0][c]), levels[k][2], levels[k][3])
+            for c, k in enumerate(chosen)]
 
 
 def block_average_columns(x, min_blocks: int = 8) -> list[BlockEstimate]:
@@ -75,37 +85,13 @@ def block_average_columns(x, min_blocks: int = 8) -> list[BlockEstimate]:
     x = np.asarray(x, dtype=float)
     if x.ndim != 2:
         raise ValueError(f"expected (frames, columns), got shape {x.shape}")
-    n, ncol = x.shape
     finite = np.all(np.isfinite(x), axis=0)
-    out: list[BlockEstimate | None] = [None] * ncol
-    for j in np.flatnonzero(~finite):
-        out[j] = block_average(x[:, j], min_blocks)
     cols = np.flatnonzero(finite)
-    if n < 2 or not len(cols):
-        return [e if e is not None else block_average(x[:, j], min_blocks)
-                for j, e in enumerate(out)]
-    y, size = x[:, cols], 1
-    levels = []  # (se per column, its error, blocks, block size)
-    while len(y) >= min(min_blocks, n):
-        m = len(y)
-        se = np.std(y, axis=0, ddof=1) / math.sqrt(m)
-        levels.append((se, se / math.sqrt(2 * (m - 1)), m, size))
-        if m < 2 * min_blocks:
-            break
-        half = m // 2
-        y = 0.5 * (y[: 2 * half : 2] + y[1 : 2 * half : 2])
-        size *= 2
-    means = np.mean(x[:, cols], axis=0)
-    chosen = np.full(len(cols), len(levels) - 1)   # level index per column
-    pick = np.full(len(cols), -1)
-    for k, (cur, nxt) in enumerate(zip(levels, levels[1:], strict=False)):
-        hit = (pick < 0) & (nxt[0] - cur[0] <= cur[1])
-        pick[hit] = np.where(cur[0][hit] >= nxt[0][hit], k, k + 1)
-    chosen = np.where(pick >= 0, pick, chosen)
-    for c, j in enumerate(cols):
-        se, _, m, size = levels[chosen[c]]
-        out[j] = BlockEstimate(float(means[c]), float(se[c]), m, size)
-    return out
+    if len(x) < 2 or not len(cols):
+        return [block_average(x[:, j], min_blocks) for j in range(x.shape[1])]
+    out = dict(zip(cols.tolist(), _plateau(x[:, cols].T, min_blocks), strict=True))
+    return [out[j] if j in out else block_average(x[:, j], min_blocks)
+            for j in range(x.shape[1])]
 
 
 def ratio_error(a: float, a_err: float, b: float, b_err: float) -> float:
