@@ -39,7 +39,7 @@ from workbench.measure.shear import summarize_shear
 from workbench.runner import run_scene
 from workbench.scenes import load_scene
 
-from .common import write_report
+from .common import RESULTS, write_report
 
 CONFIGS = {
     "binary": {},
@@ -157,8 +157,30 @@ def kernel_widths(job: Job) -> list[dict]:
         rows.append({"width_d": factor, "tau_slab": float(np.mean(res.tau[inner])),
                      "tau_spread": float(np.std(res.tau[inner]) / np.mean(res.tau[inner])),
                      "P_slab": float(np.mean(res.P[inner])), "cg_wall_s": wall,
-                     "frames": int(len(res.steps))})
+                     "frames": int(len(res.steps)), "y_d": (grid / job.plan["d_mean"]).tolist(),
+                     "tau_profile": res.tau.tolist(), "tau_profile_err": res.tau_err.tolist()})
     return rows
+
+
+def width_plot(widths: list[dict], slab_d: tuple[float, float], path: Path) -> Path:
+    """tau(y) across the gap for each kernel width, the central slab shaded."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(6, 4))
+    ax.axvspan(*slab_d, color="0.9", label="central slab")
+    for r in widths:
+        ax.plot(r["y_d"], r["tau_profile"], label=f"Lucy, width {r['width_d']:g} d")
+    ax.set_xlabel("y / d")
+    ax.set_ylabel("tau = -p_xy (Pa)")
+    ax.set_title("ci-shear: shear stress across the gap vs kernel width")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
 
 
 def markdown(rows: list[dict], mem: dict, widths: list[dict]) -> str:
@@ -204,7 +226,10 @@ def main() -> None:
         rows = [measure(name, job) for name, job in jobs.items()]
         mem = memory(jobs["binary+contacts"], Path(tmp))
         widths = kernel_widths(jobs["binary+contacts"])
-    md = markdown(rows, mem, widths)
+    plot = width_plot(widths, tuple(np.array(jobs["binary+contacts"].plan["slab"])
+                                    / jobs["binary+contacts"].plan["d_mean"]),
+                      RESULTS / "cg_kernel_width.png")
+    md = markdown(rows, mem, widths) + f"\n![tau(y) vs kernel width]({plot.name})\n"
     path = write_report("cg_cost", {"configs": rows, "memory": mem, "kernel_width": widths,
                                     "target_ratio": TARGET}, md)
     print(md)

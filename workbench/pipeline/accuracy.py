@@ -221,7 +221,9 @@ def extra_sections(results: Path) -> tuple[dict[str, Any], list[str]]:
     md: list[str] = []
     cg = results / "cg_cost.json"
     if cg.exists():
-        rows = json.loads(cg.read_text())["kernel_width"]
+        rows = [{k: v for k, v in r.items() if k not in ("y_d", "tau_profile",
+                                                         "tau_profile_err")}
+                for r in json.loads(cg.read_text())["kernel_width"]]  # slab values only
         ref = rows[0]
         data["cg_kernel_width"] = rows
         md.append("CG kernel width (Lucy, ci-shear with contacts; reference d/4): " + "; ".join(
