@@ -178,3 +178,35 @@ def test_box_stress_of_each_frame_equals_liggghts_stress_atom(run):
         assert np.max(np.abs(kin + con - lig)) / np.max(np.abs(lig)) < 1e-5, f.step
         checked += 1
     assert checked >= 20
+
+
+def test_workbench_cg_command_on_a_job_and_on_its_dump_files(run, tmp_path, capsys):
+    """`workbench cg JOB` reproduces the summary's profiles_cg.csv (the same CG, from the
+    plan), and the dump-file form with the same options gives the same table."""
+    import pandas as pd
+
+    from workbench.cli import main
+
+    s, plan = run
+    jd = s["job_dir"]
+    assert main(["cg", jd, "--out", str(tmp_path / "a.csv")]) == 0
+    assert "frames averaged" in capsys.readouterr().out
+    a = pd.read_csv(tmp_path / "a.csv")
+    ref = pd.read_csv(f"{jd}/profiles_cg.csv")
+    for key in ("P", "tau", "T_k", "coordination", "P_err"):
+        assert np.allclose(a[key], ref[key], rtol=1e-12, atol=0, equal_nan=True), key
+    args = ["cg", f"{jd}/{plan['files']['particles']}", "--columns",
+            " ".join(plan["columns"]["particles"]), "--contacts", f"{jd}/dump.contacts",
+            "--width", str(plan["d_mean"]), "--dt", str(plan["dt"]),
+            "--exclude-ids", f"{jd}/wall_top.ids", "--exclude-ids", f"{jd}/wall_bottom.ids",
+            "--out", str(tmp_path / "b.csv"), "--json"]
+    assert main(args) == 0
+    info = json.loads(capsys.readouterr().out)
+    assert info["periodic"] == [True, False, True] and info["frames_averaged"] > 10
+    b = pd.read_csv(tmp_path / "b.csv")
+    assert np.allclose(a.drop(columns="y_m"), b.drop(columns="y_m"), rtol=1e-12, atol=0,
+                       equal_nan=True)
+    assert main(["cg", jd, "--axis", "none", "--out", str(tmp_path / "c.csv")]) == 0
+    assert len(pd.read_csv(tmp_path / "c.csv")) == 1
+    assert main(["cg", f"{jd}/{plan['files']['particles']}"]) == 2
+    assert "give --columns" in capsys.readouterr().err

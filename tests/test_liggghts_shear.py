@@ -203,6 +203,32 @@ def test_cg_contact_stress_equals_liggghts_per_atom_stress(run_preset):
     assert checked == 5
 
 
+def test_cg_per_atom_virial_equals_contact_dump_for_conservative_contacts(run_preset):
+    """The CG analysis without a contact dump takes the contact stress from the per-atom
+    virial in the particle dump; for conservative contacts (the run above) its box average
+    equals the one from the contact dump frame by frame (reference: the contact dump, itself
+    checked against LIGGGHTS's virial to 1e-6), to 1e-6."""
+    import json
+
+    from workbench.cg import CoarseGrainer, Coordinates
+    from workbench.cg.analysis import CoarseGrainedStress
+    from workbench.cg.readers import ParticleFrames
+
+    s = run_preset("ci-shear", {**SHORT, "outputs.observables": ["stress", "contacts"],
+                                "contact.restitution": 1.0, "contact.friction": 0.0})
+    plan = json.load(open(f"{s['job_dir']}/plan.json"))
+    cg = CoarseGrainer(Coordinates(tuple(plan["box"]), (True, False, True)))
+    res = [CoarseGrainedStress(ParticleFrames(f"{s['job_dir']}/{plan['files']['particles']}",
+                                              dt=plan["dt"],
+                                              columns=plan["columns"]["particles"]), cg,
+                               contacts_path=contacts).run().results
+           for contacts in (f"{s['job_dir']}/dump.contacts", None)]
+    assert res[0].contact_stress_source.startswith("contacts")
+    assert res[1].contact_stress_source == "per-atom virial"
+    assert np.allclose(res[0].stress, res[1].stress, rtol=0,
+                       atol=1e-6 * np.max(np.abs(res[0].stress)))
+
+
 def test_a_killed_run_resumes_from_the_prepared_packing(tmp_path):
     """A run that died after its preparation restarts from prep.restart (no second growth
     stage) and, LIGGGHTS's restart keeping the contact history, ends with the same numbers."""

@@ -296,6 +296,34 @@ def cmd_bench(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_cg(args: argparse.Namespace) -> int:
+    from .cg import tool
+
+    exclude = None
+    if args.exclude_ids:
+        import numpy as np
+
+        from .measure.dumps import read_ids
+
+        exclude = np.unique(np.concatenate([read_ids(f) for f in args.exclude_ids]))
+    src = tool.source(args.dump, contacts=args.contacts,
+                      columns=args.columns.split() if args.columns else None, dt=args.dt,
+                      exclude_ids=exclude)
+    table, info = tool.coarse_grain(src, axis=args.axis, kernel=args.kernel, width=args.width,
+                                    points=args.points, progress=args.progress)
+    out = Path(args.out)
+    table.to_csv(out, index=False)
+    info["table"] = str(out)
+    if args.json:
+        print(json.dumps(info, indent=2))
+    else:
+        print(f"{info['frames_averaged']} of {info['frames_total']} frames averaged (steady from "
+              f"frame {info['steady_start_frame']}, >= {info['n_blocks_min']} blocks); "
+              f"{len(table)} row(s) -> {out}")
+        print(f"contact stress: {info['contact_stress']}; {info['units']}")
+    return 0
+
+
 def cmd_presets(args: argparse.Namespace) -> int:
     import tomllib
 
@@ -378,6 +406,26 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--runs", default="runs/accuracy", help="runs directory of the study")
     b.add_argument("--jobs", type=int, default=2)
     b.set_defaults(func=cmd_bench)
+
+    c = sub.add_parser("cg", help="coarse-grain a dump (or a shear job directory): profile "
+                       "or box average with errors, as CSV")
+    c.add_argument("dump", help="a dump custom file (.bin = binary) or a shear job directory")
+    c.add_argument("--contacts", help="the matching pair/gran/local dump (contact stress)")
+    c.add_argument("--columns", help="column names of a binary dump, space-separated")
+    c.add_argument("--dt", type=float, help="timestep in s (times only; default 1)")
+    c.add_argument("--axis", default="y", choices=["x", "y", "z", "none"],
+                   help="resolved direction (default y), or none for the box average "
+                   "(velocity fluctuations then about the box-mean velocity)")
+    c.add_argument("--kernel", default="lucy", choices=["lucy", "gaussian", "heaviside"])
+    c.add_argument("--width", type=float, help="kernel width in m (default: the job's mean "
+                   "diameter)")
+    c.add_argument("--points", type=int, help="grid points (default 4 per width)")
+    c.add_argument("--exclude-ids", action="append", help="a dump of ids left out of the "
+                   "particle terms, repeatable (a job directory excludes its wall layers)")
+    c.add_argument("--out", default="cg.csv", help="output CSV (default cg.csv)")
+    c.add_argument("--json", action="store_true")
+    c.add_argument("--progress", action="store_true")
+    c.set_defaults(func=cmd_cg)
 
     ls = sub.add_parser("presets", help="list the bundled scene presets")
     ls.set_defaults(func=cmd_presets)

@@ -17,8 +17,8 @@ from dem_inputs.contacts import contact_columns
 from workbench.measure.stats import block_average_columns
 from workbench.measure.steady import mser_start
 
-from .coarse import CoarseGrainer, invariants
-from .readers import ParticleFrames, contact_frames
+from .coarse import CoarseGrainer, atom_stress_fields, invariants
+from .readers import VIRIAL, ParticleFrames, contact_frames
 
 #: the per-frame fields kept for the time averages (with the stress tensor): the memory that
 #: grows with the frame count: 18 values (these 9 and the 9 of the tensor) per point and frame
@@ -65,6 +65,11 @@ class CoarseGrainedStress(AnalysisBase):
 
     ``exclude_ids``: particles left out of the particle terms (e.g. wall layers).
     ``mean_velocity``: optional callable ``pos -> (n, 3)`` for the kinetic fluctuation.
+    Contact stress: from the contact dump when given (line-integrated: momentum-balanced
+    profiles); otherwise from the per-atom virial columns ``c_sp[1..6]`` of a numpy- or
+    binary-read particle dump (``compute stress/atom pair``; each grain's share at its
+    centre, wall layers included); otherwise none (kinetic only).
+    ``results.contact_stress_source`` says which.
     ``contact_columns``: names of the contact dump's values (default: told from their count,
     see :func:`workbench.cg.readers.contact_frames`); ``contact_block_bytes``: the contact
     reader's read block, which bounds its memory; ``batch``: frames coarse-grained together
@@ -82,6 +87,12 @@ class CoarseGrainedStress(AnalysisBase):
         self.exclude = None if exclude_ids is None else np.asarray(exclude_ids)
         self.mean_velocity = mean_velocity
         self.contact_columns = contact_columns
+        if contacts_path is not None:
+            self.contact_source = "contacts (line-integrated along branches)"
+        elif all(c in particles.extra for c in VIRIAL):
+            self.contact_source = "per-atom virial"
+        else:
+            self.contact_source = "none"
         self.contact_block_bytes = contact_block_bytes
         if batch < 1:
             raise ValueError(f"batch {batch!r}; allowed an integer >= 1")
@@ -128,6 +139,15 @@ class CoarseGrainedStress(AnalysisBase):
                                          cat(lambda f: f.extra["radius"]), self.mean_velocity,
                                          omega, frame=label, n_frames=n_frames)
         stress = fields["kinetic_stress"].copy()
+        if frames[0][1] is None and self.contact_source == "per-atom virial":
+            # every grain's share at its centre, wall layers included (they carry stress)
+            flabel = np.repeat(np.arange(n_frames), [len(pf.ids) for pf, _ in frames])
+            virial = np.concatenate([np.stack([pf.extra[c] for c in VIRIAL], axis=1)
+                                     for pf, _ in frames])
+            fields["contact_stress"] = atom_stress_fields(
+                self.cg, np.concatenate([pf.pos for pf, _ in frames]), virial, frame=flabel,
+                n_frames=n_frames)["contact_stress"]
+            stress = stress + fields["contact_stress"]
         if frames[0][1] is not None:
             cfs = [cf for _, cf in frames]
             clabel = np.repeat(np.arange(n_frames), [len(cf) for cf in cfs])
@@ -154,6 +174,7 @@ class CoarseGrainedStress(AnalysisBase):
         start = mser_start(P)
         keep = self._rows[start:]
         out = {"steady_start_frame": start, "n_frames": len(keep),
+               "contact_stress_source": self.contact_source,
                "steps": np.array([r["step"] for r in self._rows])}
         for key in SERIES:
             if key not in keep[0]:

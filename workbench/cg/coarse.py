@@ -240,7 +240,8 @@ def voigt_to_tensor(v: np.ndarray) -> np.ndarray:
     return t
 
 
-def atom_stress_fields(cg: CoarseGrainer, pos: np.ndarray, atom_stress: np.ndarray
+def atom_stress_fields(cg: CoarseGrainer, pos: np.ndarray, atom_stress: np.ndarray,
+                       frame: np.ndarray | None = None, n_frames: int = 1
                        ) -> dict[str, np.ndarray]:
     """Contact stress from LIGGGHTS's per-atom virial (``compute stress/atom pair``, Pa m^3,
     tension positive, six Voigt components): ``p = -sum_i S_i phi_i``, each particle's share
@@ -254,7 +255,7 @@ def atom_stress_fields(cg: CoarseGrainer, pos: np.ndarray, atom_stress: np.ndarr
     >>> float(p[0, 0]), float(p[0, 1])
     (3.0, -1.5)
     """
-    w = cg._weights(pos)
+    w = cg._expand(cg._weights(pos), frame, n_frames)
     per_atom = voigt_to_tensor(atom_stress).reshape(len(pos), 9)
     return {"contact_stress": -(w @ per_atom).reshape(-1, 3, 3)}
 

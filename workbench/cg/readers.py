@@ -25,6 +25,8 @@ from workbench.measure.binary_dump import count_binary_frames, is_binary
 from workbench.measure.dumps import DumpFormatError, iter_frames
 
 READERS = ("auto", "mdanalysis", "numpy", "binary")
+#: LIGGGHTS's per-atom virial (``compute sp all stress/atom pair``) as the templates dump it
+VIRIAL = tuple(f"c_sp[{k}]" for k in range(1, 7))
 
 
 def _count_frames(path: Path, mark: bytes = b"ITEM: TIMESTEP", chunk: int = 1 << 24) -> int:
@@ -79,6 +81,8 @@ class ParticleFrames:
         self.columns = list(columns)
         if all(c in self.columns for c in ("omegax", "omegay", "omegaz")):
             extra = (*extra, "omegax", "omegay", "omegaz")  # rotational fields when present
+        if reader != "mdanalysis" and all(c in self.columns for c in VIRIAL):
+            extra = (*extra, *VIRIAL)  # the per-atom virial, for contact stresses
         missing = [c for c in ("id", "x", "y", "z", "vx", "vy", "vz", *extra)
                    if c not in self.columns]
         if missing:

@@ -108,6 +108,17 @@ def iter_binary_frames(path: str | Path, columns: list[str], required: list[str]
             index += 1
 
 
+def first_header(path: str | Path) -> np.void:
+    """The first frame's header: ``step``, ``natoms``, ``triclinic``, ``boundary`` (six ints
+    per axis lo/hi, 0 = periodic) and ``box``."""
+    path = Path(path)
+    with path.open("rb") as fh:
+        parsed = _header(fh, path, 0)
+    if parsed is None:
+        raise DumpFormatError(f"{path}: empty")
+    return parsed[0]
+
+
 def count_binary_frames(path: str | Path) -> int:
     """Frames in a binary dump, by walking the headers (the data are skipped)."""
     path = Path(path)

@@ -1,0 +1,138 @@
+"""Coarse-grain a dump from the command line (``workbench cg``): a profile or box average of a
+particle dump (and, when given, its contact dump) as a table with errors.
+
+Either a workbench shear job directory (files, columns, time step, wall layers and the mean
+diameter come from its ``plan.json``) or any LIGGGHTS ``dump custom`` file, whose box and
+periodic axes are read from its first frame.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from workbench.measure.binary_dump import is_binary
+from workbench.measure.dumps import DumpFormatError, iter_frames, read_ids
+
+from .analysis import SERIES, CoarseGrainedStress
+from .coarse import CoarseGrainer, Coordinates
+from .kernels import KINDS, Kernel
+from .readers import ParticleFrames
+
+AXES = {"x": 0, "y": 1, "z": 2, "none": None}
+
+
+@dataclass
+class Source:
+    particles: Path
+    contacts: Path | None
+    columns: list[str] | None
+    dt: float
+    exclude: np.ndarray | None
+    d_mean: float | None
+
+
+def source(path: str | Path, contacts=None, columns=None, dt: float | None = None,
+           exclude_ids=None) -> Source:
+    """What to read: a job directory's files (its plan) or a dump file and the options."""
+    path = Path(path)
+    if path.is_dir():
+        plan_file = path / "plan.json"
+        if not plan_file.exists():
+            raise ValueError(f"{path}: a directory without plan.json is not a workbench job")
+        plan = json.loads(plan_file.read_text())
+        files = plan.get("files", {})
+        if plan.get("kind") != "simple_shear" or not files.get("particles"):
+            raise ValueError(f"{path}: only shear jobs with particle dumps are coarse-grained "
+                             "from their directory; give the dump file instead")
+        walls = np.union1d(read_ids(path / files["wall_top"]),
+                           read_ids(path / files["wall_bottom"]))
+        return Source(path / files["particles"],
+                      Path(contacts) if contacts else (path / files["contacts"]
+                                                       if files.get("contacts") else None),
+                      plan["columns"]["particles"], plan["dt"] if dt is None else dt,
+                      walls if exclude_ids is None else exclude_ids, plan["d_mean"])
+    if not path.exists():
+        raise ValueError(f"{path}: no such dump file or job directory")
+    if is_binary(path) and not columns:
+        raise ValueError(f"{path}: a binary dump stores no column names: give --columns (the "
+                         "dump custom arguments, e.g. 'id type x y z vx vy vz radius mass')")
+    return Source(path, Path(contacts) if contacts else None, columns,
+                  1.0 if dt is None else dt, exclude_ids, None)
+
+
+def box_of(src: Source) -> tuple[tuple[float, float, float], tuple[float, float, float],
+                                 tuple[bool, bool, bool]]:
+    """``(lengths, origin, periodic)`` of the first frame."""
+    frame = next(iter_frames(src.particles, columns=src.columns), None)
+    if frame is None:
+        raise DumpFormatError(f"{src.particles}: no frame")
+    lo, hi = frame.box[:, 0], frame.box[:, 1]
+    return (tuple(float(v) for v in hi - lo), tuple(float(v) for v in lo),
+            _periodic(src.particles))
+
+
+def _periodic(path: Path) -> tuple[bool, bool, bool]:
+    if is_binary(path):
+        from workbench.measure.binary_dump import first_header
+
+        return tuple(bool(b == 0) for b in first_header(path)["boundary"][::2])
+    with open(path) as fh:
+        for _ in range(4):
+            fh.readline()
+        flags = fh.readline().split()[3:]
+    flags = [f for f in flags if f not in ("xy", "xz", "yz")]
+    if len(flags) != 3:
+        raise DumpFormatError(f"{path}: frame 0: no boundary flags in the BOX BOUNDS line")
+    return tuple(f == "pp" for f in flags)
+
+
+def coarse_grain(src: Source, axis: str = "y", kernel: str = "lucy", width: float | None = None,
+                 points: int | None = None, progress: bool = False
+                 ) -> tuple[pd.DataFrame, dict[str, Any]]:
+    """The time-averaged fields (``axis = "none"``: one row, the box average) with block
+    errors, and a summary of the averaging (steady start, frames, blocks)."""
+    if axis not in AXES:
+        raise ValueError(f"axis {axis!r}; allowed: {', '.join(AXES)}")
+    if kernel not in KINDS:
+        raise ValueError(f"kernel {kernel!r}; allowed: {', '.join(KINDS)}")
+    lengths, origin, periodic = box_of(src)
+    k = AXES[axis]
+    if k is None:
+        cg = CoarseGrainer(Coordinates(lengths, periodic, origin=origin))
+        grid = None
+    else:
+        w = width if width is not None else src.d_mean
+        if w is None or not w > 0:
+            raise ValueError("width: the kernel width in m (> 0) is needed for a profile of a "
+                             "dump file (a job directory defaults to the mean diameter)")
+        n = points if points is not None else max(5, int(round(4 * lengths[k] / w)) + 1)
+        if n < 2:
+            raise ValueError(f"points {n!r}; allowed an integer >= 2")
+        grid = np.linspace(origin[k], origin[k] + lengths[k], n)
+        cg = CoarseGrainer(Coordinates(lengths, periodic, axis=k, grid=grid, origin=origin),
+                           Kernel(kernel, w))
+    particles = ParticleFrames(src.particles, dt=src.dt, columns=src.columns)
+    res = CoarseGrainedStress(particles, cg, contacts_path=src.contacts,
+                              exclude_ids=src.exclude, progress=progress).run().results
+    table = pd.DataFrame({f"{axis}_m": grid} if grid is not None else {"box": ["all"]})
+    for key in SERIES:
+        if hasattr(res, key):
+            table[key] = getattr(res, key)
+            table[f"{key}_err"] = getattr(res, f"{key}_err")
+    info = {"particles": str(src.particles),
+            "contacts": str(src.contacts) if src.contacts else None, "axis": axis,
+            "kernel": None if grid is None else f"{kernel}, width {cg.k.w:g} m",
+            "contact_stress": res.contact_stress_source,
+            "frames_total": int(len(res.steps)), "steady_start_frame": int(res.steady_start_frame),
+            "frames_averaged": int(res.n_frames),
+            "n_blocks_min": int(np.min(res.P_n_blocks)), "box_m": list(lengths),
+            "periodic": list(periodic),
+            "units": "SI; stresses are pressure tensors, compression positive: P = tr/3, "
+                     "tau = -p_xy, sigma_s = |p*|; T_k in m^2/s^2; energies in J/m^3"}
+    return table, info
