@@ -14,12 +14,15 @@ from workbench.core.machine import cpu_model
 RESULTS = Path(__file__).parent / "results"
 
 
-def machine() -> dict[str, str | int]:
+def machine() -> dict[str, str | int | list[float]]:
     """The machine the benchmark ran on: CPU model (from ``/proc/cpuinfo`` where there is one), core
-    count, Python version and today's date."""
+    count, Python version, today's date and the load averages over 1, 5 and 15 minutes when the
+    report is written (other work on the machine slows every number; the ratios, measured side by
+    side, suffer least)."""
     cpu = cpu_model()
     return {"cpu": cpu, "cores": os.cpu_count() or 0, "python": platform.python_version(),
-            "date": time.strftime("%Y-%m-%d")}
+            "date": time.strftime("%Y-%m-%d"),
+            "load_avg": [round(x, 2) for x in os.getloadavg()]}
 
 
 def write_report(name: str, data: dict, markdown: str) -> Path:

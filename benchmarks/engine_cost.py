@@ -6,7 +6,9 @@ bench``; needs LAMMPS: ``pip install '.[lammps]'``), all runs serial and one aft
   ``err * sqrt(CPU s)`` of mu and of T_k (relative), the constant of ``err ~ t^-1/2``
   (smaller is cheaper precision), with each run's I beside it;
 * the finite-size systematic of homogeneous shear: P, mu and T_k at N = 1,000, 2,000, 4,000
-  and 8,000 grains (Lees-Edwards, constant volume), against the largest.
+  and 8,000 grains (Lees-Edwards, constant volume, cubic cells: all three periods grow with N,
+  and the streaming speed ``gamma_dot ly`` stays within what LAMMPS's neighbour lists take, see
+  ``workbench.kinds.simple_shear.schema.MAX_STREAMING_STEP``), against the largest.
 """
 
 from __future__ import annotations
@@ -22,6 +24,22 @@ from .common import RESULTS, write_report
 QUICK = {"protocol.grow_steps": 4000, "protocol.relax_steps": 2000}
 LE = {"numerics.engine": "lammps", "geometry.boundary": "lees_edwards"}
 SIZES = (1000, 2000, 4000, 8000)
+
+
+def cubic(n: int) -> dict:
+    """The overrides of a cubic Lees-Edwards cell of ``n`` ci-shear grains (``lx = ly = lz``).
+
+    >>> from workbench.scenes import load_scene
+    >>> from dem_inputs.geometry import shear_box
+    >>> box = shear_box(load_scene("ci-shear", {**LE, **cubic(8000)}))
+    >>> round(box.lx / box.ly, 6), round(box.lz / box.ly, 6)
+    (1.0, 1.0)
+    """
+    from dem_inputs.geometry import shear_box
+
+    box = shear_box(load_scene("ci-shear", {**LE, "particles.count": 1000}))
+    side = (box.lx * box.ly * box.lz * n / 1000) ** (1 / 3) / box.d
+    return {"particles.count": n, "geometry.lx_d": side, "geometry.lz_d": side}
 
 
 def _run(overrides: dict, runs) -> dict:
@@ -52,7 +70,7 @@ def main() -> None:
         precision[name] = {"I": r["I"], "mu_err_sqrt_s": r["mu_err"] * math.sqrt(t),
                            "T_k_relerr_sqrt_s": r["T_k_err"] / r["T_k"] * math.sqrt(t),
                            "cpu_s": t}
-    sizes = [_run({**LE, "particles.count": n}, runs) for n in SIZES]
+    sizes = [_run({**LE, **cubic(n)}, runs) for n in SIZES]
     ref = sizes[-1]
     for r in sizes:
         for k in ("P", "mu", "T_k"):
@@ -74,10 +92,12 @@ def main() -> None:
     for name, p in precision.items():
         md.append(f"| {name} | {p['I']:.3f} | {p['mu_err_sqrt_s']:.4f} | "
                   f"{p['T_k_relerr_sqrt_s']:.4f} | {p['cpu_s']:.1f} |")
-    md += ["", "Finite size, Lees-Edwards (deviation from the 8,000-grain run):", "",
-           "| grains | P (Pa) | P dev | mu dev | T_k dev | CPU s |", "|---|---|---|---|---|---|"]
-    for r in sizes:
-        md.append(f"| {r['n']} | {r['P']:.1f} ± {r['P_err']:.1f} | {100 * r['P_dev_rel']:+.1f} % "
+    md += ["", "Finite size, Lees-Edwards, cubic cells (deviation from the 8,000-grain run):",
+           "", "| grains | cell side (d) | P (Pa) | P dev | mu dev | T_k dev | CPU s |",
+           "|---|---|---|---|---|---|---|"]
+    for n, r in zip(SIZES, sizes, strict=True):
+        md.append(f"| {r['n']} | {cubic(n)['geometry.lx_d']:.1f} | {r['P']:.1f} ± "
+                  f"{r['P_err']:.1f} | {100 * r['P_dev_rel']:+.1f} % "
                   f"(z {r['P_z']:+.1f}) | {100 * r['mu_dev_rel']:+.1f} % | "
                   f"{100 * r['T_k_dev_rel']:+.1f} % | {r['engine_s']:.1f} |")
     path = write_report("engine_cost", {"walls": walls, "lees_edwards": le,

@@ -112,6 +112,25 @@ def test_engine_refusals_name_the_key(tmp_path, capsys):
     assert "has no lammps template" in capsys.readouterr().err
 
 
+def test_a_lees_edwards_cell_too_tall_for_its_neighbour_skin_is_refused(capsys):
+    """Measured (benchmarks engine_cost, 2026-12-16): ci-shear at 4,000 grains in the 8 d x 8 d
+    cross-section (a cell 60 d tall) streams 0.24 skins per step and LAMMPS reported 55 dangerous
+    neighbour-list builds. Refused before it runs; the cube it suggests, or a larger skin, runs."""
+    from workbench.cli import main
+    from workbench.scenes import load_scene
+
+    tall = ["--set", "numerics.engine=lammps", "--set", "geometry.boundary=lees_edwards",
+            "--set", "particles.count=4000"]
+    assert main(["run", "ci-shear", "--dry-run", *tall]) == 2
+    err = capsys.readouterr().err
+    assert "particles.count = 4000" in err and "dangerous builds" in err
+    cube = float(err.split("geometry.lz_d = ")[1].split()[0])
+    skin = float(err.split("numerics.skin_d to >= ")[1].split()[0])
+    for fix in ({"geometry.lx_d": cube, "geometry.lz_d": cube}, {"numerics.skin_d": skin + 0.01}):
+        load_scene("ci-shear", {**LE, "particles.count": 4000, **fix})
+    load_scene("ci-shear", {**LE, "particles.count": 2000})  # 1/8.6 of the skin: ran clean
+
+
 def test_pressure_control_follows_the_target(run_preset):
     """Box-height feedback under shear: the mean pressure over the window is within 3 of its
     block errors of the 400 Pa target (this short window: +-~3 %; the 2 % bound over a long

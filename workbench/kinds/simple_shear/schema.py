@@ -85,6 +85,8 @@ def check(s: dict[str, Any], given: set[str]) -> list[Problem]:
         if prot["cessation"]:
             p.append(Problem("protocol.cessation", True, "shear cessation is run between "
                              "walls; use geometry.boundary = 'walls'"))
+        if not p:
+            p += _streaming_problems(s)
     if not p and not lees_edwards:
         box = shear_box(s)
         need = 2 * s["geometry"]["wall_layer_d"] + 4.0
@@ -94,3 +96,38 @@ def check(s: dict[str, Any], given: set[str]) -> list[Problem]:
                              f"least {need:.1f} d (raise the count or lower geometry.lx_d / "
                              "geometry.lz_d)"))
     return p
+
+
+#: the largest streaming displacement per timestep at the top of a Lees-Edwards cell, as a
+#: fraction of the neighbour skin. LAMMPS checks neighbour lists by absolute displacement (and
+#: the sheared box's own deformation), so the streaming motion ``gamma_dot ly`` alone decides how
+#: often it rebuilds. Measured on ci-shear at 50/s (8 d x 8 d cross-section, skin 0.2 d):
+#: 1/17 (1,000 grains) rebuilds every 5 steps, 1/8.6 (2,000) every 3 steps, both with no
+#: dangerous build; 1/4.3 (4,000 grains, a cell 60 d tall) every 2 steps with 55 dangerous
+#: builds, which the runner rightly fails.
+MAX_STREAMING_STEP = 1 / 6
+
+
+def _streaming_problems(s: dict[str, Any]) -> list[Problem]:
+    """A Lees-Edwards cell so tall (or a rate so high) that its streaming motion crosses the
+    neighbour skin in a few timesteps: refused before LAMMPS runs, with what to change."""
+    from dem_inputs.timescales import dem_timestep
+
+    box = shear_box(s)
+    dt, _ = dem_timestep(s)
+    skin = s["numerics"]["skin_d"] * box.d
+    step = s["protocol"]["shear_rate"] * box.ly * dt
+    if step <= MAX_STREAMING_STEP * skin:
+        return []
+    cube = (box.lx * box.ly * box.lz) ** (1 / 3) / box.d
+    return [Problem("particles.count", s["particles"]["count"],
+                    f"gives a Lees-Edwards cell of {box.lx / box.d:.3g} d x {box.ly / box.d:.3g}"
+                    f" d x {box.lz / box.d:.3g} d whose streaming speed gamma_dot ly = "
+                    f"{s['protocol']['shear_rate'] * box.ly:.3g} m/s moves grains "
+                    f"{step / skin:.2g} of the neighbour skin per timestep (allowed <= "
+                    f"1/{1 / MAX_STREAMING_STEP:.0f}: beyond it LAMMPS rebuilds its neighbour "
+                    f"lists nearly every step and reports dangerous builds); make the cell less "
+                    f"tall "
+                    f"(geometry.lx_d = geometry.lz_d = {cube:.3g} gives a cube), lower "
+                    f"protocol.shear_rate, or raise numerics.skin_d to >= "
+                    f"{step / MAX_STREAMING_STEP / box.d:.2g}")]
