@@ -19,8 +19,6 @@ BIC; failed fits keep their row with the error):
 from __future__ import annotations
 
 import json
-from collections.abc import Callable
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -44,6 +42,7 @@ from .rheology import (
     fit_per_phi,
     phi_groups,
 )
+from .sections import COMPACTION, COOLING, RHEOLOGY, SECTIONS, TRANSIENTS, Section
 from .selection import compare
 from .tables import write_table
 from .transients import fit_transients
@@ -222,23 +221,14 @@ def _transients_section(t: dict[str, pd.DataFrame], out: Path, reports: dict,
     return _transients(t["transients"], t.get("results"), out, reports, summary)
 
 
-@dataclass(frozen=True)
-class Section:
-    """One part of the fit report: the tables it ``needs`` and ``run(tables, out, reports,
-    summary) -> files``. Scene kinds list the sections of the tables they contribute."""
-
-    name: str
-    needs: tuple[str, ...]
-    run: Callable[[dict[str, pd.DataFrame], Path, dict, dict], list[str]]
+def _cooling_section(t: dict[str, pd.DataFrame], out: Path, reports: dict,
+                     summary: dict) -> list[str]:
+    return _cooling(t["cessation"], out, reports, summary)
 
 
-RHEOLOGY = Section("rheology", ("results",), _rheology_section)
-COOLING = Section("cooling", ("cessation",),
-                  lambda t, out, rep, summ: _cooling(t["cessation"], out, rep, summ))
-TRANSIENTS = Section("transients", ("transients",), _transients_section)
-COMPACTION = Section("compaction", ("tapping",),
-                     lambda t, out, rep, summ: _compaction(t["tapping"], out, rep, summ))
-SECTIONS = (RHEOLOGY, COOLING, COMPACTION, TRANSIENTS)
+def _compaction_section(t: dict[str, pd.DataFrame], out: Path, reports: dict,
+                        summary: dict) -> list[str]:
+    return _compaction(t["tapping"], out, reports, summary)
 
 
 def run_fits(tables: dict[str, pd.DataFrame | None], out: str | Path,

@@ -151,3 +151,20 @@ def test_no_scene_kind_compared_outside_the_registry():
                 if KIND_COMPARE.search(line):
                     hits.append(f"{p.relative_to(ROOT)}:{i}: {line.strip()}")
     assert hits == []
+
+
+def test_running_and_status_import_no_fitting_code():
+    """``workbench run`` and ``status`` start in a second or two: the scene kinds' registration
+    (their report sections, :mod:`comparisons.sections`) imports neither scipy's optimisers nor
+    matplotlib; the fits import them when they run. (Measured 2026-12-16: the import of
+    ``workbench.runner`` fell from 4.1 s to 2.2 s.)"""
+    import subprocess
+    import sys
+
+    code = ("import sys, workbench.cli.main, workbench.runner, workbench.pipeline.status; "
+            "print(sorted({m.split('.')[0] + '.' + (m.split('.') + [''])[1] for m in "
+            "sys.modules if m.startswith(('scipy.optimize', 'scipy.integrate', 'matplotlib', "
+            "'gsh_model', 'comparisons.fitting'))}))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True).stdout.strip()
+    assert out == "[]", out

@@ -90,7 +90,7 @@ class SceneKind:
     effect_defaults: dict[str, bool] = field(default_factory=dict)
     required_effects: tuple[str, ...] = ()
     tables: tuple[TableSpec, ...] = ()
-    #: report sections (``comparisons.report.Section``) run on the collected tables
+    #: report sections (``comparisons.sections.Section``) run on the collected tables
     report: tuple[Any, ...] = ()
     #: a folder of ``<preset>.toml`` files
     presets: Traversable | Path | None = None

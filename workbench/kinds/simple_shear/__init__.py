@@ -6,7 +6,7 @@ from __future__ import annotations
 
 from importlib import resources
 
-from comparisons import report
+from comparisons import sections
 from comparisons.columns import check as check_results
 from dem_inputs.lammps import shear as lammps_shear
 from dem_inputs.liggghts import shear as liggghts_shear
@@ -42,7 +42,7 @@ KIND = SceneKind(
     tables=(TableSpec("results", tables.results_rows, check=check_results, parquet=True),
             TableSpec("cessation", tables.cessation_rows),
             TableSpec("transients", tables.transient_rows)),
-    report=(report.RHEOLOGY, report.COOLING, report.TRANSIENTS),
+    report=(sections.RHEOLOGY, sections.COOLING, sections.TRANSIENTS),
     presets=resources.files(__name__) / "presets",
     progress=Progress("step"), format_summary=display.format_summary,
     cg_source=tables.cg_source)

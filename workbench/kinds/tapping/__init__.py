@@ -5,7 +5,7 @@ from __future__ import annotations
 import re
 from importlib import resources
 
-from comparisons import report
+from comparisons import sections
 from dem_inputs.liggghts import tapping as liggghts_tapping
 from dem_inputs.plans import TappingPlan
 from workbench.measure.summaries import TappingSummary
@@ -23,7 +23,7 @@ KIND = SceneKind(
     plan_type=TappingPlan, summary_type=TappingSummary, summarize=summarize_tapping,
     effect_defaults={"gravity": True}, required_effects=("gravity",),
     tables=(TableSpec("tapping", tables.tapping_rows),),
-    report=(report.COMPACTION,),
+    report=(sections.COMPACTION,),
     presets=resources.files(__name__) / "presets",
     progress=Progress("tap", marker=re.compile(r"^WB tap (\d+) "), offset=1),
     format_summary=tables.format_summary)
