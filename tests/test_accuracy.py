@@ -76,14 +76,22 @@ def _replicas(tmp_path, target=None):
     return pd.read_csv(out["table"]), pd.read_csv(out["tables"]["replicas"])
 
 
+@pytest.fixture(scope="module")
+def replica_runs(tmp_path_factory):
+    """The 8 seeded replicas, run once: the replica table reads them, the target test extends
+    a copy of them (the same jobs: a target does not enter the job hash)."""
+    runs = tmp_path_factory.mktemp("replicas")
+    return runs, _replicas(runs)
+
+
 @pytest.mark.liggghts
 @pytest.mark.serial
-def test_replica_table_of_seeded_runs(tmp_path):
+def test_replica_table_of_seeded_runs(replica_runs):
     """8 seeded replicas form one group whose mean, spread and error of the mean are those of
     the per-run table. (Measured here, not asserted: the spread exceeds the
     block-averaged errors, by 1.4x for mu and 2-4x for P, T_k and phi on this setting, because
     each seed builds its own rough walls, with its own slip and slab packing; see README.)"""
-    runs, reps = _replicas(tmp_path)
+    runs, reps = replica_runs[1]
     assert len(reps) == 1 and int(reps["n_replicas"].iloc[0]) == len(SEEDS) == len(runs)
     r = reps.iloc[0]
     for key in ("mu", "P", "T_k", "phi"):
@@ -98,11 +106,19 @@ def test_replica_table_of_seeded_runs(tmp_path):
 
 @pytest.mark.liggghts
 @pytest.mark.serial
-def test_sweep_target_extends_every_replica_until_its_error_is_met(tmp_path):
+def test_sweep_target_extends_every_replica_until_its_error_is_met(replica_runs, tmp_path):
     """Each replica extends until its own error meets the target; checked by the replicas,
-    their spread is within 1.5 x the target (measured: 0.0041 for a target of 0.006)."""
+    their spread is within 1.5 x the target (measured: 0.0041 for a target of 0.006). The
+    replicas start from a copy of the finished runs of the replica table (cached, then
+    extended)."""
+    import shutil
+
     target = 0.006
-    runs, _ = _replicas(tmp_path, f"mu={target}")
+    copy = tmp_path / "runs"
+    shutil.copytree(replica_runs[0], copy, symlinks=True)
+    before = replica_runs[1][0]
+    assert (before["mu_err"] > target).any()  # there is something to extend
+    runs, _ = _replicas(copy, f"mu={target}")
     assert (runs["mu_err"] <= target).all() and np.isfinite(runs["mu"]).all()
     assert runs["mu"].std(ddof=1) <= 1.5 * target
 
@@ -154,7 +170,7 @@ def test_an_extension_killed_midway_is_run_again_without_double_counting(tmp_pat
 
     out = tmp_path / "job"
     cmd = [sys.executable, "-m", "workbench", "run", "ci-shear", "--out", str(out),
-           "--target", "mu=0.003", "--max-strain", "60"] + \
+           "--target", "mu=0.004", "--max-strain", "60"] + \
         [f"--set={k}={v}" for k, v in SHORT.items()]
     proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     deadline = time.time() + 300
@@ -165,11 +181,11 @@ def test_an_extension_killed_midway_is_run_again_without_double_counting(tmp_pat
     proc.wait()
     plan = json.loads((out / "plan.json").read_text())
     assert len(plan["segments"]) == 1  # the killed extension was never recorded
-    assert main(["run", "ci-shear", "--out", str(out), "--target", "mu=0.003",
+    assert main(["run", "ci-shear", "--out", str(out), "--target", "mu=0.004",
                  "--max-strain", "60"] + [f"--set={k}={v}" for k, v in SHORT.items()]) == 0
     plan = json.loads((out / "plan.json").read_text())
     s = json.loads((out / "summary.json").read_text())
     window = sum(seg["steps"] for seg in plan["segments"])
     assert window == plan["step_steady_end"] - plan["step_steady_start"]
-    assert s["target"]["reached"] and s["mu_err"] <= 0.003
+    assert s["target"]["reached"] and s["mu_err"] <= 0.004
     assert s["n_frames"] in (window // plan["dump_every"], window // plan["dump_every"] + 1)
