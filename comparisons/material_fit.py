@@ -167,6 +167,11 @@ def fit_material(summary: dict[str, Any], rho_p: float | None) -> dict[str, Para
                          note="the unit of T_g: f(rho_ref) = 1, i.e. T_g = v_s in steady shear"
                               f" at rho_ref = {rho_ref:.6g} kg/m^3 (phi {ref_phi:.4g})"
                          if rho_ref else "the unit of T_g: f(rho_ref) = 1")
+    if rho_ref:
+        out["rho_ref"] = Parameter("rho_ref", ASSUMED, "kg/m^3", rho_ref,
+                                   note="the density of the gauge f(rho_ref) = 1: the "
+                                        "transients', else the cessation runs', else the "
+                                        "middle eq.-27 density")
     # ---- transients: B0, Delta_c, lam, lam1
     b_over_a = tr[0].get("B_over_A") if tr else None
     out["B_over_A"] = Parameter("B_over_A", ASSUMED, "", b_over_a or B_OVER_A_PAPER,

@@ -1,0 +1,183 @@
+"""Predict finished jobs from a fitted material (the job-directory side of
+:mod:`comparisons.predict`): select the jobs of a runs directory by scene parameters, gather
+their tables, pair each flow (engine x geometry) with its material, predict, judge the
+claims and write the report.
+
+A material is a ``material.toml`` written by ``workbench fit --material`` (or a sweep); the
+``fits.json`` and ``results.csv`` beside it are the fit of the runs it came from (used for
+the verdicts and to mark the runs that were fitted, ``in_fit``). A folder holding one
+``<engine>-<geometry>/material.toml`` per flow predicts each flow's runs with its own.
+"""
+
+from __future__ import annotations
+
+import json
+import tomllib
+from pathlib import Path
+from typing import Any
+
+import pandas as pd
+
+from workbench.core import layout
+from workbench.core.fields import Refusal
+
+from .collect import gather
+
+TABLES = ("results", "transients", "cessation", "tapping")
+
+
+def parse_select(items: list[str] | None) -> dict[str, Any]:
+    """``key=value`` strings (dotted scene keys; values as TOML, else strings).
+
+    >>> parse_select(["protocol.shear_rate=8", "numerics.engine=lammps"])
+    {'protocol.shear_rate': 8, 'numerics.engine': 'lammps'}
+    """
+    out: dict[str, Any] = {}
+    for item in items or []:
+        key, sep, text = item.partition("=")
+        if not sep or not key.strip() or "." not in key:
+            raise Refusal(f"--select {item!r}: expected a dotted scene key and a value, e.g. "
+                          "protocol.shear_rate=8")
+        try:
+            value = tomllib.loads(f"v = {text}")["v"]
+        except tomllib.TOMLDecodeError:
+            value = text
+        out[key.strip()] = value
+    return out
+
+
+def selected_jobs(runs: Path, select: dict[str, Any]) -> list[Path]:
+    """The finished job directories of ``runs`` whose scene values match ``select``."""
+    from workbench.results import open_runs
+
+    if not runs.is_dir():
+        raise Refusal(f"{runs}: no such runs directory")
+    dirs = sorted(p.parent for p in runs.glob(f"*/{layout.SUMMARY}"))
+    if not dirs:
+        raise Refusal(f"{runs}: no finished jobs (no */{layout.SUMMARY})")
+    if not select:
+        return dirs
+    found = open_runs(runs).finished.find(**{k.replace(".", "__"): v
+                                             for k, v in select.items()})
+    names = set(found.table["job"]) if len(found) else set()
+    chosen = [d for d in dirs if d.name in names]
+    if not chosen:
+        shown = ", ".join(f"{k}={v!r}" for k, v in select.items())
+        raise Refusal(f"--select {shown}: no finished job of {runs} matches")
+    return chosen
+
+
+def _flow_key(results: pd.DataFrame | None) -> pd.Series | None:
+    if results is None or "engine" not in results or "geometry" not in results:
+        return None
+    return results["engine"].astype(str) + "-" + results["geometry"].astype(str)
+
+
+def _materials(material: Path, flows: list[str]) -> dict[str, Path]:
+    """flow -> material file: one file for every flow, or a folder's per-flow files."""
+    if material.is_file():
+        return {f: material for f in flows}
+    if material.is_dir():
+        per = {f: material / f / "material.toml" for f in flows}
+        have = {f: p for f, p in per.items() if p.is_file()}
+        if have:
+            return have
+        if (material / "material.toml").is_file():
+            return {f: material / "material.toml" for f in flows}
+        raise Refusal(f"{material}: no material.toml (nor <flow>/material.toml for "
+                      f"{', '.join(flows) or 'the runs'})")
+    raise Refusal(f"{material}: no such material file")
+
+
+def _fit_of(material: Path) -> tuple[dict | None, pd.DataFrame | None]:
+    """The fit summary and fitted results table beside a material file (None if absent)."""
+    from comparisons.columns import check
+
+    summary = train = None
+    if (material.parent / "fits.json").is_file():
+        try:
+            summary = json.loads((material.parent / "fits.json").read_text())
+        except (OSError, json.JSONDecodeError):
+            summary = None
+    if (material.parent / "results.csv").is_file():
+        try:
+            train = check(pd.read_csv(material.parent / "results.csv", dtype={"run_id": str}))
+        except (ValueError, OSError):
+            train = None
+    return summary, train
+
+
+def predict_tables_with(material: Path, tables: dict[str, pd.DataFrame], out: Path,
+                        plots: bool = True, meta: dict[str, Any] | None = None
+                        ) -> dict[str, Any]:
+    """Predict ``tables`` (one flow) from ``material``; write into ``out``."""
+    from comparisons.claims import verdicts
+    from comparisons.fitted_material import FittedMaterial, FittedMaterialError, check_material
+    from comparisons.predict import predict_tables
+    from comparisons.predict_report import write_predictions
+
+    try:
+        fm = FittedMaterial.from_toml(material)
+        check_material(fm)
+    except FittedMaterialError as exc:
+        raise Refusal(str(exc)) from None
+    if fm.rho_p is None and tables.get("results") is not None:
+        fm.rho_p = float(tables["results"]["rho_p"].median())
+    summary, train = _fit_of(material)
+    fitted = set(train["run_id"].astype(str)) if train is not None else set()
+    preds = predict_tables(fm, tables, fitted)
+    claims = verdicts(summary, train, preds, tables.get("results"), fm)
+    return write_predictions(preds, claims, out, {**(meta or {}), "material": str(material),
+                                                  "fit_summary": summary is not None},
+                             plots=plots)
+
+
+def predict_runs(runs: str | Path, material: str | Path, out: str | Path = "predict",
+                 select: dict[str, Any] | None = None, plots: bool = True,
+                 job_dirs: list[Path] | None = None) -> dict[str, Any]:
+    """Predict the finished jobs of ``runs`` (or ``job_dirs``) matching ``select`` from
+    ``material`` into ``out`` (per flow in ``out/<flow>/`` when the runs span several).
+    Bad input raises :class:`~workbench.core.fields.Refusal`."""
+    from comparisons.columns import TableError, check
+
+    runs, material, out = Path(runs), Path(material), Path(out)
+    if not material.exists():
+        raise Refusal(f"{material}: no such material file")
+    dirs = job_dirs if job_dirs is not None else selected_jobs(runs, select or {})
+    tables, _ = gather(dirs)
+    tables = {k: v for k, v in tables.items() if k in TABLES}
+    if not tables:
+        raise Refusal(f"{runs}: the selected jobs yield no table to predict")
+    try:
+        if "results" in tables:
+            tables["results"] = check(tables["results"])
+    except TableError as exc:
+        raise Refusal(str(exc)) from None
+    for k, v in tables.items():
+        v["run_id"] = v["run_id"].astype(str)
+    key = _flow_key(tables.get("results"))
+    flows = sorted(set(key)) if key is not None else ["all"]
+    mats = _materials(material, flows)
+    if material.is_file() and len(flows) > 1:
+        raise Refusal(f"the selected runs span {len(flows)} flows ({', '.join(flows)}) and "
+                      f"{material} is one material: --select numerics.engine=... and "
+                      "geometry.boundary=..., or give the fit folder (one material per flow)")
+    meta = {"runs": str(runs), "select": select or {}}
+    if len(flows) == 1:
+        return {**predict_tables_with(mats[flows[0]], tables, out, plots,
+                                      {**meta, "flow": flows[0]}), "flows": None}
+    summary: dict[str, Any] = {**meta, "flows": {}}
+    for flow in flows:
+        if flow not in mats:
+            summary["flows"][flow] = {"error": f"no material for the flow {flow}"}
+            continue
+        ids = set(tables["results"].loc[key == flow, "run_id"])
+        sub = {k: v[v["run_id"].isin(ids)] for k, v in tables.items() if k != "tapping"}
+        if "tapping" in tables and flow == flows[0]:
+            sub["tapping"] = tables["tapping"]
+        summary["flows"][flow] = predict_tables_with(mats[flow], sub, out / flow, plots,
+                                                     {**meta, "flow": flow})
+    return summary
+
+
+__all__ = ["parse_select", "predict_runs", "predict_tables_with", "selected_jobs"]
