@@ -182,7 +182,7 @@ class FittedMaterial:
             elif name not in ("rho_lp", "rho_cp"):
                 vals[name] = getattr(d, name) * scale.get(name, 1.0)
         if vals["a"] >= 1.0:
-            vals["a"] = 0.5 * (1.0 + getattr(d, "a"))
+            vals["a"] = 0.5 * (1.0 + d.a)
         vals.update(self._window(rhos, scale))
         b_ref = self.b_ref
         if b_ref and self.rho_ref and any(n in self.undetermined for n in _SHAPE):

@@ -45,7 +45,28 @@ def print_sweep(summary: dict[str, Any], out=None) -> None:
     elif fits:
         print(file=out)
         print_fits(fits, out)
+    pred = summary.get("predictions")
+    if pred:
+        print_predictions(pred, out)
     print(f"\ntables and plots: {summary['report']}", file=out)
+
+
+def print_predictions(pred: dict[str, Any], out=None) -> None:
+    """The predictions of the held-out runs: per flow the counts and one verdict per claim."""
+    out = out or sys.stdout
+    if pred.get("error"):
+        print(f"\npredictions of the held-out runs: not made: {pred['error']}", file=out)
+        return
+    parts = pred.get("flows") or {pred.get("flow", "all"): pred}
+    for flow, s in parts.items():
+        if "error" in s:
+            print(f"\npredictions ({flow}): {s['error']}", file=out)
+            continue
+        print(f"\npredictions of the held-out runs ({flow}): {s['n_runs']} runs, "
+              f"{s['n_predicted']} of {s['n_quantities']} quantities predicted; verdicts:",
+              file=out)
+        for line in s["verdict_lines"]:
+            print(f"  {line}", file=out)
 
 
 def cmd_sweep(args: argparse.Namespace) -> int:

@@ -107,20 +107,27 @@ def _fit_of(material: Path) -> tuple[dict | None, pd.DataFrame | None]:
     return summary, train
 
 
-def predict_tables_with(material: Path, tables: dict[str, pd.DataFrame], out: Path,
-                        plots: bool = True, meta: dict[str, Any] | None = None
-                        ) -> dict[str, Any]:
-    """Predict ``tables`` (one flow) from ``material``; write into ``out``."""
-    from comparisons.claims import verdicts
+def _load(material: Path):
+    """The fitted material of a file, checked; a bad one is a :class:`Refusal`."""
     from comparisons.fitted_material import FittedMaterial, FittedMaterialError, check_material
-    from comparisons.predict import predict_tables
-    from comparisons.predict_report import write_predictions
 
     try:
         fm = FittedMaterial.from_toml(material)
         check_material(fm)
     except FittedMaterialError as exc:
         raise Refusal(str(exc)) from None
+    return fm
+
+
+def predict_tables_with(material: Path, tables: dict[str, pd.DataFrame], out: Path,
+                        plots: bool = True, meta: dict[str, Any] | None = None
+                        ) -> dict[str, Any]:
+    """Predict ``tables`` (one flow) from ``material``; write into ``out``."""
+    from comparisons.claims import verdicts
+    from comparisons.predict import predict_tables
+    from comparisons.predict_report import write_predictions
+
+    fm = _load(material)
     if fm.rho_p is None and tables.get("results") is not None:
         fm.rho_p = float(tables["results"]["rho_p"].median())
     summary, train = _fit_of(material)
@@ -143,6 +150,8 @@ def predict_runs(runs: str | Path, material: str | Path, out: str | Path = "pred
     runs, material, out = Path(runs), Path(material), Path(out)
     if not material.exists():
         raise Refusal(f"{material}: no such material file")
+    if material.is_file():  # refused before any job is read
+        _load(material)
     dirs = job_dirs if job_dirs is not None else selected_jobs(runs, select or {})
     tables, _ = gather(dirs)
     tables = {k: v for k, v in tables.items() if k in TABLES}
@@ -153,7 +162,7 @@ def predict_runs(runs: str | Path, material: str | Path, out: str | Path = "pred
             tables["results"] = check(tables["results"])
     except TableError as exc:
         raise Refusal(str(exc)) from None
-    for k, v in tables.items():
+    for v in tables.values():
         v["run_id"] = v["run_id"].astype(str)
     key = _flow_key(tables.get("results"))
     flows = sorted(set(key)) if key is not None else ["all"]

@@ -165,16 +165,24 @@ def _run_planned(sweep: Sweep, runs: Path, out: Path, jobs, np, scheduler, clust
     job_seconds = sum(r.get("seconds", 0.0) for r in records)
 
     t_collect = time.time()
-    finished_dirs = [e["job"].path for e in entries if e["state"] in ("cached", "finished")]
+    finished = [e for e in entries if e["state"] in ("cached", "finished")]
+    finished_dirs = [e["job"].path for e in finished]
+    held_dirs = [e["job"].path for e in finished if e["case"].held_out]
     with atomic_dir(out) as tmp:
         tables = collect(finished_dirs, tmp)
         fits: dict[str, Any] | None = None
+        predictions: dict[str, Any] | None = None
         if fit:
-            fits = fit_tables(tables, tmp / "fits")
+            # held-out runs are left out of the fit (their tables: tmp/fitted/ holds the rest)
+            fit_input = collect([d for d in finished_dirs if d not in held_dirs],
+                                tmp / "fitted") if held_dirs else tables
+            fits = fit_tables(fit_input, tmp / "fits")
             if "error" not in fits:  # the fitted material (comparisons.material_fit)
                 from comparisons.material_fit import write_materials
 
                 fits["material"] = write_materials(fits, tmp / "fits")
+                if held_dirs:
+                    predictions = _predict_held(runs, held_dirs, tmp)
             if (tmp / "fits" / "fits.json").exists():  # its file names, where they will be
                 atomic_write(tmp / "fits" / "fits.json", json.dumps(
                     _retarget(fits, str(tmp), str(out)), indent=2, default=float) + "\n")
@@ -186,6 +194,7 @@ def _run_planned(sweep: Sweep, runs: Path, out: Path, jobs, np, scheduler, clust
             "jobs_total": len(entries), "jobs_run": states["finished"],
             "jobs_cached": states["cached"], "jobs_failed": states["failed"],
             "failures": failures, "table": tables["results"], "tables": tables, "fits": fits,
+            "predictions": predictions, "held_out": [str(d) for d in held_dirs],
             "skipped_studies": list(sweep.skipped),
             "jobs": [{"path": str(e["job"].path), "case": e["case"].label(),
                       "state": e["state"]} for e in entries],
@@ -196,6 +205,19 @@ def _run_planned(sweep: Sweep, runs: Path, out: Path, jobs, np, scheduler, clust
         summary = _retarget(summary, str(tmp), str(out))
         atomic_write_json(tmp / "sweep.json", summary)
     return summary
+
+
+def _predict_held(runs: Path, held_dirs: list[Path], tmp: Path) -> dict[str, Any]:
+    """Predict the held-out jobs from the material fitted on the others into ``tmp/predict``
+    (:func:`workbench.pipeline.predict.predict_runs`); a refusal is reported, not raised."""
+    from workbench.core.fields import Refusal
+
+    from .predict import predict_runs
+
+    try:
+        return predict_runs(runs, tmp / "fits", tmp / "predict", job_dirs=held_dirs)
+    except Refusal as exc:
+        return {"error": str(exc)}
 
 
 FLOW_TABLES = ("results", "cessation", "transients")

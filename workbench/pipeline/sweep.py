@@ -15,6 +15,7 @@ A sweep file (TOML) holds one study at the top level, or several ``[[study]]`` t
     cases = [{"protocol.cessation" = true}]   # explicit override sets (after the grid)
     seeds = [1, 2]                      # replicas: numerics.seed
     optional = false                    # true: skip the study if its engine is not installed
+    held_out = false                    # true: not fitted; predicted from the others' material
 
 Keys are the dotted keys of ``workbench run --set``. A study expands to the Cartesian product
 of its grid, times each of its cases (or one empty case), times its seeds. Every expanded
@@ -50,7 +51,7 @@ from workbench.scenes.load import (
 from workbench.scenes.validate import Problem
 
 SWEEP_KEYS = {"name", "description", "target", "max_strain"}
-STUDY_KEYS = {"base", "label", "set", "grid", "cases", "seeds", "optional"}
+STUDY_KEYS = {"base", "label", "set", "grid", "cases", "seeds", "optional", "held_out"}
 SWEEP_PACKAGE = "workbench.pipeline"
 
 
@@ -65,6 +66,8 @@ class Case:
     study: str
     overrides: dict[str, Any]
     scene: Scene
+    #: held back from the fit: predicted from the material of the other runs
+    held_out: bool = False
 
     def label(self) -> str:
         """``study[key=value, ...]`` (the case's overrides), or the study's name alone when it has
@@ -233,6 +236,9 @@ def sweep_from_mapping(raw: dict[str, Any], source: str = "sweep",
         optional = study.get("optional", False)
         if not isinstance(optional, bool):
             problems.append(Problem(f"{where}.optional", optional, "true or false"))
+        held_out = study.get("held_out", False)
+        if not isinstance(held_out, bool):
+            problems.append(Problem(f"{where}.held_out", held_out, "true or false"))
         if problems:
             continue
         axes = list(grid)
@@ -255,7 +261,7 @@ def sweep_from_mapping(raw: dict[str, Any], source: str = "sweep",
                         if note not in sweep.skipped:
                             sweep.skipped.append(note)
                         continue
-                    sweep.cases.append(Case(label, over, scene))
+                    sweep.cases.append(Case(label, over, scene, held_out))
     if problems:
         raise SweepError(problems, source)
     return sweep

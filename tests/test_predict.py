@@ -1,0 +1,274 @@
+"""Predictions of held-out runs (issue 14 items 4 and 7). Synthetic round trip: 'DEM' tables
+made by gsh_model from a known material (with noise and the columns comparisons/columns.py
+requires) are fitted (run_fits + write_material); the material is recovered within its
+errors; held-back runs of the same material are predicted within errors, and held-back runs
+of another material are flagged. Then the command line's refusals, and one real small sweep
+through fit -> material -> predict."""
+
+from __future__ import annotations
+
+import json
+from unittest import mock
+
+import numpy as np
+import pandas as pd
+import pytest
+
+import gsh_model
+from comparisons import columns, report
+from comparisons.claims import verdicts
+from comparisons.fitted_material import FittedMaterial
+from comparisons.material_fit import fit_material, write_material
+from comparisons.predict import predict_tables
+from comparisons.predict_eval import NOT_PREDICTED, PREDICTED
+from gsh_model import Material, critical_state, protocols, simulate_homogeneous
+from workbench.cli import main
+
+RHO_P = 2500.0
+RHO_REF = 1500.0   # phi 0.6: the transients' and the cessation's density (the gauge)
+P_OVER_B0 = 1e-6
+#: the generating material; its b(rho) shape (a, b1/b0) differs from the placeholder's
+#: (Material.default()), so that nothing predicted can lean on the placeholder's shape
+TRUE = Material.default().replace(B0=1e6, lam=60.0, lam1=15.0, Delta_c=0.05, a=0.3,
+                                  b1=3.0e-4, rho_lp=0.585 * RHO_P, rho_cp=0.632 * RHO_P)
+#: the negative control: slower cooling and a different critical strain ratio
+OTHER = TRUE.replace(R_T=TRUE.R_T * 0.5, lam=TRUE.lam * 1.5)
+
+
+def _row(m, phi, v, run_id, rel, rng):
+    rho = RHO_P * phi
+    cs = critical_state(m, rho)
+    P, S = cs.P(v), cs.sigma_s(v)
+    vals = {"P": P, "sigma_s": S, "tau": S / np.sqrt(2), "mu": S / P / np.sqrt(2),
+            "T_k": float(gsh_model.thermo.kinetic_temperature(m.b(rho), cs.T_g(v))),
+            "I": np.sqrt(2) * v * 0.002 / np.sqrt(P / RHO_P), "phi": phi,
+            "shear_rate_measured": np.sqrt(2) * v}
+    row = {"run_id": run_id, "kind": "simple_shear", "phi_target": phi, "d": 0.002,
+           "rho_p": RHO_P, "friction": 0.5, "restitution": 0.5}
+    for k, x in vals.items():
+        noisy = k in ("P", "sigma_s", "mu", "T_k")
+        row[k] = x * (1 + rel * rng.normal()) if noisy else x
+        row[f"{k}_err"] = rel * abs(x) if k != "phi" else 1e-4
+    return row
+
+
+def _steady(m, points, rel=0.003, seed=0):
+    rng = np.random.default_rng(seed)
+    return columns.check(pd.DataFrame([_row(m, phi, v, rid, rel, rng)
+                                       for rid, phi, v in points]))
+
+
+def _transient(m, run_id, d0_ratio, seed):
+    cs = critical_state(m, RHO_REF)
+    t_end = 8 / (m.lam1 * cs.f)
+    res = simulate_homogeneous(m, protocols.shear_rate(1.0), t_end,
+                               {"T_g": cs.f, "u_s": 0.0, "Delta": d0_ratio * cs.Delta_c,
+                                "rho": RHO_REF}, rtol=1e-10, t_eval=np.linspace(0, t_end, 120))
+    rng = np.random.default_rng(seed)
+    return pd.DataFrame({"run_id": run_id, "phi": RHO_REF / RHO_P,
+                         "shear_rate_measured": np.sqrt(2), "strain": np.sqrt(2) * res.t,
+                         "P": res.P + 0.01 * res.P[-1] * rng.normal(size=res.t.size),
+                         "sigma_s": res.sigma_s
+                         + 0.01 * res.sigma_s[-1] * rng.normal(size=res.t.size),
+                         "youngs_modulus": m.B0})
+
+
+def _cessation(m, run_id, v_s0, seed):
+    cs = critical_state(m, RHO_REF)
+    t = np.r_[0.0, np.geomspace(1e-3, 30.0, 60)] / (m.R_T * cs.f * v_s0)
+    res = simulate_homogeneous(m, protocols.cessation(), float(t[-1]),
+                               {"T_g": cs.f * v_s0, "u_s": cs.u_c, "Delta": cs.Delta_c,
+                                "rho": RHO_REF}, rtol=1e-10, t_eval=t)
+    tk = gsh_model.thermo.kinetic_temperature(m.b(RHO_REF), res.T_g)
+    rng = np.random.default_rng(seed)
+    return pd.DataFrame({"run_id": run_id, "phi": RHO_REF / RHO_P,
+                         "shear_rate_measured": np.sqrt(2) * v_s0, "t_s": res.t,
+                         "T_k": tk * np.exp(0.02 * rng.normal(size=t.size))})
+
+
+def _tapping(m, seed=3):
+    n = np.arange(31.0)
+    phi = gsh_model.compaction.packing_after_taps(n, m.rho_lp / RHO_P, m.rho_cp / RHO_P, 0.59,
+                                                  30.0, P_OVER_B0)
+    phi = phi + np.random.default_rng(seed).normal(scale=2e-4, size=n.size)
+    return pd.DataFrame({"run_id": "tap", "gamma": 2.0, "tap": n, "phi": phi,
+                         "P_base": 2 * P_OVER_B0 * m.B0, "youngs_modulus": m.B0})
+
+
+FIT_POINTS = [("tr" if (phi, v) == (0.6, 1.0) else f"r{phi}-{v}", phi, v)
+              for phi in (0.59, 0.6, 0.61) for v in (1.0, 10.0, 50.0, 150.0, 300.0)]
+#: held back: a new slow rate at the gauge density, a phi between the fitted ones
+HELD_POINTS = [("h-slow", 0.6, 3.0), ("h-between", 0.595, 20.0)]
+
+
+def _held(m, tag, seed):
+    steady = _steady(m, [(f"{tag}{rid}", phi, v) for rid, phi, v in HELD_POINTS] +
+                     [(f"{tag}c", 0.6, 7.0)], seed=seed)
+    return {"results": steady, "transients": _transient(m, f"{tag}h-slow", 0.6, seed + 1),
+            "cessation": _cessation(m, f"{tag}c", 7.0, seed + 2)}
+
+
+class _NoPlots:
+    def __getattr__(self, name):
+        return lambda *args, **kwargs: None
+
+
+@pytest.fixture(scope="module")
+def fitted(tmp_path_factory):
+    out = tmp_path_factory.mktemp("fits")
+    tables = {"results": _steady(TRUE, FIT_POINTS), "transients": _transient(TRUE, "tr", 0.3, 1),
+              "cessation": _cessation(TRUE, "c", 4.0, 2), "tapping": _tapping(TRUE)}
+    with mock.patch.object(report, "plots", _NoPlots()):   # plots: tested in test_plots
+        summary = report.run_fits(tables, out)
+    write_material(summary, RHO_P, out)
+    return summary, out, tables
+
+
+def _truth():
+    """The generating coefficients in the fit's gauge f(rho_ref) = 1 (test_material_fit)."""
+    f = TRUE.f(RHO_REF)
+    return {"rho_cp": TRUE.rho_cp, "rho_lp": TRUE.rho_lp, "B0": TRUE.B0,
+            "Delta_c": TRUE.Delta_c, "lam": TRUE.lam * f, "lam1": TRUE.lam1 * f,
+            "R_T": TRUE.R_T * f, "eta1": TRUE.eta1 * f}
+
+
+def test_the_material_is_recovered_within_its_errors(fitted):
+    """Truth: the generating material, in the gauge; one realisation, |z| <= 3 each."""
+    summary, out, _ = fitted
+    fm = FittedMaterial.from_toml(out / "material.toml")
+    assert fm.rho_ref == pytest.approx(RHO_REF) and fm.rho_p == pytest.approx(RHO_P)
+    assert sorted(fm.undetermined) == ["a", "b0", "b1", "xi_T"]
+    for name, truth in _truth().items():
+        z = (fm.values[name] - truth) / fm.errors[name]
+        assert abs(z) <= 3, (name, fm.values[name], truth, z)
+    assert fit_material(summary, RHO_P)["rho_ref"].value == pytest.approx(RHO_REF)
+
+
+def _by(preds):
+    return {(p.run_id, p.quantity): p for p in preds}
+
+
+def test_held_back_runs_of_the_same_material_are_predicted_within_errors(fitted):
+    """Truth: runs gsh_model made from the generating material, not fitted."""
+    _, out, tables = fitted
+    fm = FittedMaterial.from_toml(out / "material.toml")
+    preds = predict_tables(fm, _held(TRUE, "", 10), set(tables["results"]["run_id"]))
+    got = _by(preds)
+    # at the gauge density and a slow rate everything steady is determined by the material
+    for q in ("P", "mu_s", "T_k"):
+        p = got[("h-slow", q)]
+        assert p.status == PREDICTED, (q, p.reason)
+        assert abs(p.z[0]) < 3, (q, p.gsh, p.dem, p.z)
+        assert p.gsh_err[0] > 0
+    # between the fitted phi f(rho) depends on b(rho)'s shape: mu_s is not predicted and says
+    # what would determine it; T_k = eta1 v_s^2 / (3 R_T rho) does not depend on it
+    p = got[("h-between", "mu_s")]
+    assert p.status == NOT_PREDICTED and "b(rho)" in p.reason
+    p = got[("h-between", "T_k")]
+    assert p.status == PREDICTED and abs(p.z[0]) < 3
+    # the time series: start-up stresses and cooling
+    for key in (("h-slow", "mu_s"), ("c", "T_k_ratio"), ("c", "T_k")):
+        series = [x for x in preds if (x.run_id, x.quantity) == key and x.is_series]
+        assert series and series[0].status == PREDICTED, key
+        z = series[0].z
+        assert np.sqrt(np.mean(z**2)) < 2.0, (key, np.sqrt(np.mean(z**2)))
+    assert not any(p.info["in_fit"] for p in preds)
+
+
+def test_held_back_runs_of_another_material_are_flagged(fitted):
+    """Negative control: the same protocols run by a material with half R_T and 1.5 lam."""
+    _, out, _ = fitted
+    fm = FittedMaterial.from_toml(out / "material.toml")
+    got = {(p.run_id, p.quantity, p.is_series): p for p in
+           predict_tables(fm, _held(OTHER, "x", 20))}
+    assert abs(got[("xh-slow", "T_k", False)].z[0]) > 5   # T_k = eta1 v^2 / (3 R_T rho)
+    assert abs(got[("xh-slow", "mu_s", False)].z[0]) > 5  # mu1 from u_c / Delta_c
+    ratio = got[("xc", "T_k_ratio", True)]
+    assert np.sqrt(np.mean(ratio.z**2)) > 5               # slower cooling
+
+
+def test_verdicts_name_numbers_and_missing_runs(fitted):
+    summary, out, tables = fitted
+    fm = FittedMaterial.from_toml(out / "material.toml")
+    held = _held(TRUE, "", 10)
+    preds = predict_tables(fm, held, set(tables["results"]["run_id"]))
+    v = {x["claim"]: x for x in verdicts(summary, tables["results"], preds, held["results"], fm)}
+    # the generating law is GSH: eq. 27 predicts the held-out rate at phi 0.6 within errors
+    assert v["eq. 27"]["status"] == "holds", v["eq. 27"]
+    assert "mean z^2 eq. 27" in v["eq. 27"]["verdict"]
+    assert v["Haff cooling"]["status"] == "holds", v["Haff cooling"]
+    assert v["compaction"]["verdict"].endswith("(the dose per tap is not a material "
+                                               "coefficient)")
+    # no data for a claim: it says so and names the runs
+    none = {x["claim"]: x for x in verdicts(None, None, [], None)}
+    assert none["Haff cooling"]["status"] == "too little data"
+    assert "cessation" in none["Haff cooling"]["missing"]
+
+
+@pytest.mark.parametrize("args, needle", [
+    (["predict", "{tmp}/none", "--material", "{tmp}/m.toml"], "no such material file"),
+    (["predict", "{tmp}/none", "--material", "{tmp}/good.toml"], "no such runs directory"),
+    (["predict", "{tmp}/runs", "--material", "{tmp}/bad.toml"], "not a material file"),
+    (["predict", "{tmp}/runs", "--material", "{tmp}/junk.toml"], "not a TOML material"),
+    (["predict", "{tmp}/runs", "--material", "{tmp}/good.toml", "--select",
+      "protocol.shear_rate=1234"], "no finished job"),
+    (["predict", "{tmp}/runs", "--material", "{tmp}/good.toml", "--select", "nokey"],
+     "expected a dotted scene key"),
+])
+def test_bad_input_is_one_line_exit_2(tmp_path, capsys, args, needle):
+    from workbench.examples import example_shear_job
+
+    example_shear_job(tmp_path / "runs", P=120.0, mu=0.4)
+    (tmp_path / "bad.toml").write_text("[other]\nx = 1\n")
+    (tmp_path / "junk.toml").write_text("not = [toml\n")
+    (tmp_path / "good.toml").write_text(Material.default().to_toml())
+    rc = main([a.format(tmp=tmp_path) for a in args])
+    err = capsys.readouterr().err.strip()
+    assert rc == 2 and needle in err and "\n" not in err and "Traceback" not in err, err
+
+
+SHORT = ('"protocol.strain" = 5.0, "protocol.steady_strain" = 1.5, "outputs.frames" = 40, '
+         '"protocol.grow_steps" = 5000, "protocol.relax_steps" = 2000, '
+         '"protocol.volume_fraction" = 0.57')
+HELD_SWEEP = f"""
+[sweep]
+name = "heldout"
+
+[[study]]
+base = "ci-shear"
+label = "fit"
+set = {{{SHORT}}}
+grid = {{"protocol.shear_rate" = [25.0, 50.0, 100.0]}}
+
+[[study]]
+base = "ci-shear"
+label = "held"
+held_out = true
+set = {{{SHORT}, "protocol.shear_rate" = 35.0}}
+"""
+
+
+@pytest.mark.liggghts
+def test_a_real_sweep_goes_through_fit_material_and_predict(tmp_path, capsys):
+    """Four short LIGGGHTS runs: three fitted (one phi, three rates), one held out (another
+    rate); the report folder holds the material of the three and the prediction of the
+    fourth, and the sweep's summary ends with the verdicts."""
+    f = tmp_path / "held.toml"
+    f.write_text(HELD_SWEEP)
+    runs = tmp_path / "runs"
+    assert main(["sweep", str(f), "--runs", str(runs), "--jobs", "2"]) == 0
+    text = capsys.readouterr().out
+    report_dir = runs / "report-heldout"
+    fitted = pd.read_csv(report_dir / "fits" / "results.csv", dtype={"run_id": str})
+    assert len(fitted) == 3 and (report_dir / "fits" / "material.toml").is_file()
+    pred = json.loads((report_dir / "predict" / "predict.json").read_text())
+    assert pred["n_runs"] == 1
+    rows = pd.read_csv(report_dir / "predict" / "predictions.csv", dtype={"run_id": str})
+    assert set(rows["run_id"]) - set(fitted["run_id"]) == set(rows["run_id"])
+    assert not rows["in_fit"].any()
+    # every row is a number with its z or says why it is not predicted
+    for _, r in rows.iterrows():
+        assert (r["status"] == PREDICTED and np.isfinite(r["z"])) or \
+            (r["status"] == NOT_PREDICTED and len(str(r["reason"])) > 20), r.to_dict()
+    assert "verdicts:" in text and "eq. 27:" in text.split("verdicts:")[-1]
+    assert (report_dir / "predict" / "plots").is_dir()
