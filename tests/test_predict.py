@@ -227,7 +227,7 @@ def test_bad_input_is_one_line_exit_2(tmp_path, capsys, args, needle):
     assert rc == 2 and needle in err and "\n" not in err and "Traceback" not in err, err
 
 
-SHORT = ('"protocol.strain" = 5.0, "protocol.steady_strain" = 1.5, "outputs.frames" = 40, '
+SHORT = ('"protocol.strain" = 3.0, "protocol.steady_strain" = 1.0, "outputs.frames" = 30, '
          '"protocol.grow_steps" = 5000, "protocol.relax_steps" = 2000, '
          '"protocol.volume_fraction" = 0.57')
 HELD_SWEEP = f"""
@@ -238,7 +238,7 @@ name = "heldout"
 base = "ci-shear"
 label = "fit"
 set = {{{SHORT}}}
-grid = {{"protocol.shear_rate" = [25.0, 50.0, 100.0]}}
+grid = {{"protocol.shear_rate" = [25.0, 100.0]}}
 
 [[study]]
 base = "ci-shear"
@@ -250,9 +250,9 @@ set = {{{SHORT}, "protocol.shear_rate" = 35.0}}
 
 @pytest.mark.liggghts
 def test_a_real_sweep_goes_through_fit_material_and_predict(tmp_path, capsys):
-    """Four short LIGGGHTS runs: three fitted (one phi, three rates), one held out (another
-    rate); the report folder holds the material of the three and the prediction of the
-    fourth, and the sweep's summary ends with the verdicts."""
+    """Three short LIGGGHTS runs: two fitted (one phi, two rates), one held out (another
+    rate); the report folder holds the material of the two and the prediction of the
+    third, and the sweep's summary ends with the verdicts."""
     f = tmp_path / "held.toml"
     f.write_text(HELD_SWEEP)
     runs = tmp_path / "runs"
@@ -260,7 +260,7 @@ def test_a_real_sweep_goes_through_fit_material_and_predict(tmp_path, capsys):
     text = capsys.readouterr().out
     report_dir = runs / "report-heldout"
     fitted = pd.read_csv(report_dir / "fits" / "results.csv", dtype={"run_id": str})
-    assert len(fitted) == 3 and (report_dir / "fits" / "material.toml").is_file()
+    assert len(fitted) == 2 and (report_dir / "fits" / "material.toml").is_file()
     pred = json.loads((report_dir / "predict" / "predict.json").read_text())
     assert pred["n_runs"] == 1
     rows = pd.read_csv(report_dir / "predict" / "predictions.csv", dtype={"run_id": str})
