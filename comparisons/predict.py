@@ -63,10 +63,13 @@ def steady_model(rho: float, v_s: float, pressure: float | None = None,
     """``model(material)`` for steady shear at ``rho`` (kg/m^3), ``v_s`` (1/s); with
     ``pressure`` (Pa) also ``phi`` at which eq. 27 holds it (needs ``rho_p``).
 
+    ``T_k`` is ``eta1 v_s^2 / (3 R_T rho)`` (the module docstring's closed form):
+
     >>> from gsh_model import Material
-    >>> out = steady_model(1500.0, 10.0)(Material.default())
-    >>> round(float(out["mu_s"]), 4), round(float(out["T_k"] / 10.0**2), 10)
-    (0.5627, 2.2168e-06)
+    >>> m = Material.default()
+    >>> out = steady_model(1500.0, 10.0)(m)
+    >>> round(float(out["T_k"]) / (m.eta1 * 10.0**2 / (3 * m.R_T * 1500.0)), 12)
+    1.0
     """
     def model(m) -> dict[str, Any]:
         cs = critical_state(m, rho)
@@ -105,10 +108,13 @@ def transient_model(rho: float, v_s: float, eps_s: np.ndarray, P0: float):
     :func:`gsh_model.simulate_homogeneous` does; :mod:`comparisons.claims` reports the
     material's ``u_c / Delta_c`` against the limit ``sqrt(2 B/A)``.)
 
+    Far along the strain it reaches the critical state's ``sigma_s / P`` (eq. 27):
+
     >>> from gsh_model import Material
-    >>> out = transient_model(1500.0, 1.0, np.array([1e-6, 1.0]), 100.0)(Material.default())
-    >>> bool(out["mu_s"][0] < 0.01 < out["mu_s"][1])
-    True
+    >>> m = Material.default()
+    >>> out = transient_model(1500.0, 1.0, np.array([1e-3, 50.0]), 100.0)(m)
+    >>> round(float(out["mu_s"][-1] / critical_state(m, 1500.0).mu(1.0)), 9)
+    1.0
     """
     eps = np.asarray(eps_s, dtype=float)
 
