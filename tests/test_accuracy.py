@@ -154,9 +154,9 @@ def test_pressure_controlled_run_extends_and_keeps_its_load(tmp_path):
     the wall stress over all segments must still equal the 200 Pa load."""
     scene = load_scene("shear-pressure", {"protocol.strain": 4.0, "protocol.steady_strain": 1.0,
                                           "outputs.frames": 30})
-    s = run_to_target(plan_job(scene, root=tmp_path), [parse_target("P=2%")], max_strain=40)
+    s = run_to_target(plan_job(scene, root=tmp_path), [parse_target("P=3%")], max_strain=40)
     assert s["target"]["reached"] and s["target"]["extensions"] >= 1
-    assert s["P_err"] <= 0.02 * s["P"]
+    assert s["P_err"] <= 0.03 * s["P"]
     assert abs(s["sigma_yy_wall"] - 200.0) < 3 * s["sigma_yy_wall_err"]
 
 

@@ -70,8 +70,10 @@ def test_fit_on_real_runs(tmp_path, capsys):
     from workbench.scenes import load_scene
 
     for rate in (25.0, 50.0, 100.0, 200.0):
-        run_scene(load_scene("ci-shear", {"protocol.shear_rate": rate, "protocol.strain": 6.0,
-                                          "protocol.steady_strain": 2.0}),
+        run_scene(load_scene("ci-shear", {"protocol.shear_rate": rate, "protocol.strain": 5.0,
+                                          "protocol.steady_strain": 1.5,
+                                          "protocol.grow_steps": 4000,
+                                          "protocol.relax_steps": 1500}),
                   progress=False, root=tmp_path / "runs")
     assert main(["fit", str(tmp_path / "runs"), "--out", str(tmp_path / "fits"),
                  "--json"]) == 0

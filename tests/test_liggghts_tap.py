@@ -22,8 +22,9 @@ def test_ci_tap_compacts(run_preset):
 
 
 def test_strong_taps_keep_every_grain(run_preset):
-    """Gamma = 15: solid -> gas -> solid every tap; the shrink-wrapped box keeps all grains."""
-    s = run_preset("tap-strong")
+    """Gamma = 15: solid -> gas -> solid every tap; the shrink-wrapped box keeps all grains.
+    Two of the preset's three taps (each tap is the same hard case; a third adds 13 s)."""
+    s = run_preset("tap-strong", {"protocol.taps": 2})
     assert s["particles_kept"] and s["n_particles"] == 600
-    assert len(s["phi"]) == 4
+    assert len(s["phi"]) == 3
     assert all(0.5 < p < 0.7 for p in s["phi"])

@@ -41,7 +41,7 @@ name = "tiny"
 [[study]]
 base = "ci-shear"
 set = {json.dumps(TINY).replace('": ', '" = ')}
-grid = {{"protocol.volume_fraction" = [0.55, 0.57], "protocol.shear_rate" = [25.0, 50.0]}}
+grid = {{"protocol.volume_fraction" = [0.55, 0.57], "protocol.shear_rate" = [50.0, 100.0]}}
 """
 
 
