@@ -20,8 +20,9 @@ Placeholders and their alternatives (SI; ``rho`` in kg/m^3):
   so that ``b(rho_ref)`` keeps the fitted ``b_ref`` (the gauge ``f(rho_ref) = 1`` the fit is
   written in); alternatives x0.5 and x2 of each (``a`` kept below 1), rescaled the same way.
 
+>>> from gsh_model.material import B_OVER_A_PAPER
 >>> fm = FittedMaterial.from_values({"lam": 9.0, "lam1": 2.0, "Delta_c": 0.05, "R_T": 5.0,
-...                                  "eta1": 0.3, "B_over_A": 5 / 3}, rho_p=2500.0,
+...                                  "eta1": 0.3, "B_over_A": B_OVER_A_PAPER}, rho_p=2500.0,
 ...                                  rho_ref=1575.0)
 >>> sorted(fm.undetermined)[:3], round(fm.material([1500.0, 1575.0]).f(1575.0), 12)
 (['B0', 'a', 'b0'], 1.0)
@@ -37,7 +38,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from gsh_model.material import Material, MaterialError, rho_bar_of
+from gsh_model.material import Material, MaterialError, rho_bar_of, rho_lp_of
 
 from .material_fit import ASSUMED, DETERMINED, NEEDS
 
@@ -166,7 +167,7 @@ class FittedMaterial:
             bar = min(rho_bar_of(PHI_LP, PHI_CP), lo - MARGIN)
             margin = (lo - bar) * scale.get("rho_lp", 1.0)
             bar = lo - margin
-            out["rho_lp"] = (9.0 * bar + 11.0 * phi_cp) / 20.0 * rp
+            out["rho_lp"] = rho_lp_of(bar, phi_cp) * rp
         return out
 
     def material(self, rhos: list[float], scale: dict[str, float] | None = None) -> Material:

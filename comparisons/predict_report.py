@@ -20,6 +20,9 @@ from workbench.core.atomic import atomic_csv, atomic_path, atomic_write
 
 from .predict_eval import PREDICTED, Prediction
 
+#: horizontal offset of the GSH point beside the DEM point in the per-run bar plots
+OFFSET = 0.2
+
 COLUMNS = ["run_id", "protocol", "in_fit", "quantity", "units", "convention", "status", "gsh",
            "gsh_err", "dem", "dem_err", "z", "x", "n_points", "z_rms", "z_max", "reason"]
 
@@ -112,7 +115,7 @@ def plot_run(run_id: str, preds: list[Prediction], path: Path) -> Path | None:
             ax.errorbar([i], [1.0], yerr=[e / abs(d)], fmt="o", mfc="none", color="C0",
                         capsize=3, label="DEM" if i == 0 else None)
             if p.status == PREDICTED:
-                ax.errorbar([i + 0.15], [float(p.gsh[0]) / d],
+                ax.errorbar([i + OFFSET], [float(p.gsh[0]) / d],
                             yerr=[float(p.gsh_err[0]) / abs(d)], fmt="s", mfc="none",
                             color="C1", capsize=3, label="GSH" if i == 0 else None)
             else:

@@ -25,6 +25,10 @@ log = logging.getLogger("workbench.pipeline")
 
 REPLICA_KEYS = ("mu", "mu_s", "P", "tau", "sigma_s", "T_k", "phi", "shear_rate_measured", "I")
 
+#: the tables whose runs belong to one flow (engine x geometry) and are fitted per flow; the
+#: others (tapping: no geometry) are fitted once
+FLOW_TABLES = ("results", "cessation", "transients")
+
 
 def replica_table(table: pd.DataFrame) -> pd.DataFrame:
     """Per group of seeded replicas (2 or more runs): for each observable the mean over the

@@ -21,7 +21,7 @@ import pandas as pd
 from workbench.core import layout
 from workbench.core.fields import Refusal
 
-from .collect import gather
+from .collect import FLOW_TABLES, gather
 
 TABLES = ("results", "transients", "cessation", "tapping")
 
@@ -181,9 +181,9 @@ def predict_runs(runs: str | Path, material: str | Path, out: str | Path = "pred
             summary["flows"][flow] = {"error": f"no material for the flow {flow}"}
             continue
         ids = set(tables["results"].loc[key == flow, "run_id"])
-        sub = {k: v[v["run_id"].isin(ids)] for k, v in tables.items() if k != "tapping"}
-        if "tapping" in tables and flow == flows[0]:
-            sub["tapping"] = tables["tapping"]
+        # the tables of one flow; those without one (tapping: no geometry) go with the first
+        sub = {k: v[v["run_id"].isin(ids)] if k in FLOW_TABLES else v
+               for k, v in tables.items() if k in FLOW_TABLES or flow == flows[0]}
         summary["flows"][flow] = predict_tables_with(mats[flow], sub, out / flow, plots,
                                                      {**meta, "flow": flow})
     return summary

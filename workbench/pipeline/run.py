@@ -25,7 +25,7 @@ from workbench.kinds import all_kinds
 from workbench.runner import plan_job
 from workbench.runner.job import cached_summary
 
-from .collect import collect
+from .collect import FLOW_TABLES, collect
 from .executors import make_executor
 from .sweep import Sweep
 from .worker import execute_job
@@ -218,9 +218,6 @@ def _predict_held(runs: Path, held_dirs: list[Path], tmp: Path) -> dict[str, Any
         return predict_runs(runs, tmp / "fits", tmp / "predict", job_dirs=held_dirs)
     except Refusal as exc:
         return {"error": str(exc)}
-
-
-FLOW_TABLES = ("results", "cessation", "transients")
 
 
 def fit_tables(tables: dict[str, str | None], out: Path) -> dict[str, Any]:
