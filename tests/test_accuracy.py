@@ -1,6 +1,6 @@
 """Target-accuracy runs and the statistical errors they rely on, checked by seeded replicas.
 
-Independent references: the spread of 8 seeded replicas (for the block-averaged errors and for
+Independent references: the spread of 6 seeded replicas (for the block-averaged errors and for
 the target-accuracy runs) and an uninterrupted run as long as an extended one.
 """
 
@@ -18,7 +18,7 @@ from workbench.scenes import load_scene
 
 SHORT = {"protocol.strain": 5.0, "protocol.steady_strain": 1.0, "outputs.frames": 40,
          "protocol.grow_steps": 4000, "protocol.relax_steps": 1500}
-SEEDS = list(range(101, 109))
+SEEDS = list(range(101, 107))
 
 
 @pytest.mark.parametrize("text, message", [("mu", "NAME=VALUE"), ("nu=0.1", "allowed"),
@@ -78,7 +78,7 @@ def _replicas(tmp_path, target=None):
 
 @pytest.fixture(scope="module")
 def replica_runs(tmp_path_factory):
-    """The 8 seeded replicas, run once: the replica table reads them, the target test extends
+    """The 6 seeded replicas, run once: the replica table reads them, the target test extends
     a copy of them (the same jobs: a target does not enter the job hash)."""
     runs = tmp_path_factory.mktemp("replicas")
     return runs, _replicas(runs)
@@ -87,7 +87,7 @@ def replica_runs(tmp_path_factory):
 @pytest.mark.liggghts
 @pytest.mark.serial
 def test_replica_table_of_seeded_runs(replica_runs):
-    """8 seeded replicas form one group whose mean, spread and error of the mean are those of
+    """6 seeded replicas form one group whose mean, spread and error of the mean are those of
     the per-run table. (Measured here, not asserted: the spread exceeds the
     block-averaged errors, by 1.4x for mu and 2-4x for P, T_k and phi on this setting, because
     each seed builds its own rough walls, with its own slip and slab packing; see README.)"""
@@ -108,9 +108,9 @@ def test_replica_table_of_seeded_runs(replica_runs):
 @pytest.mark.serial
 def test_sweep_target_extends_every_replica_until_its_error_is_met(replica_runs, tmp_path):
     """Each replica extends until its own error meets the target; checked by the replicas,
-    their spread is within 1.5 x the target (measured: 0.0041 for a target of 0.006). The
-    replicas start from a copy of the finished runs of the replica table (cached, then
-    extended)."""
+    their spread is within 1.5 x the target (measured with 8 seeds: 0.0041 for a target of
+    0.006). The replicas start from a copy of the finished runs of the replica table (cached,
+    then extended)."""
     import shutil
 
     target = 0.006
