@@ -31,6 +31,19 @@ HOLDS, FAILS, UNDECIDED, TOO_LITTLE = "holds", "fails", "undecided", "too little
 Z_FAIL = 3.0
 #: a held-out run is at a fitted volume fraction when its phi is this close to the group's
 PHI_MATCH = 2e-3
+#: an AIC difference beyond this is decisive (Burnham & Anderson: essentially no support for
+#: the worse law); below it the two laws tie
+AIC_DECISIVE = 10.0
+
+
+def _aic_prefers(aic_model: float, aic_peer: float) -> str:
+    """``"model"``, ``"peer"`` or ``"tie"`` by :data:`AIC_DECISIVE`.
+
+    >>> _aic_prefers(47.6, 15.8), _aic_prefers(4.5, 127.7), _aic_prefers(14.5, 15.3)
+    ('peer', 'model', 'tie')
+    """
+    d = aic_model - aic_peer
+    return "peer" if d > AIC_DECISIVE else ("model" if d < -AIC_DECISIVE else "tie")
 
 
 def _pm(v: float | None, e: float | None, d: int = 3) -> str:
@@ -125,6 +138,23 @@ def _held_steady(preds: list[Prediction], held_table: pd.DataFrame | None) -> pd
     return held_table[held_table["run_id"].astype(str).isin(ids)]
 
 
+def _mu_status(chi_gsh: float, chi_mu_i: float, by_aic: str) -> str:
+    """The status of gsh-mu against mu(I) from the held-out mean z^2 of each law and the AIC's
+    preference on the fitted runs (:func:`_aic_prefers`, GSH the model): GSH must predict
+    within errors; where the AIC decisively prefers mu(I), mu(I) predicting better too is a
+    failure, GSH predicting better a disagreement (undecided).
+
+    >>> [_mu_status(*a) for a in ((12.0, 1.0, "tie"), (1.0, 0.5, "peer"), (1.0, 3.0, "peer"),
+    ...                            (2.0, 1.0, "tie"), (2.0, 1.0, "model"))]
+    ['fails', 'fails', 'undecided', 'holds', 'holds']
+    """
+    if chi_gsh > Z_FAIL**2:
+        return FAILS
+    if by_aic == "peer":
+        return FAILS if chi_mu_i <= chi_gsh else UNDECIDED
+    return HOLDS
+
+
 def mu_ihat_vs_mu_i(summary: dict | None, train: pd.DataFrame | None,
                     held: pd.DataFrame) -> dict[str, str]:
     """gsh-mu against mu(I): by AIC on the fitted runs (mu_s = sigma_s/P against I_hat and I)
@@ -160,8 +190,12 @@ def mu_ihat_vs_mu_i(summary: dict | None, train: pd.DataFrame | None,
     verdict = (f"{aic}; predictive on {len(held)} held-out run(s) (mu = tau/P vs I, I = "
                f"{x.min():.2g}-{x.max():.2g}): {', '.join(out)}: "
                f"{'mu(I)' if better == 'mu_I' else 'GSH'} has the smaller mean z^2")
-    status = HOLDS if chi["gsh"] <= Z_FAIL**2 else FAILS  # GSH within errors (see eq27)
-    return _claim("mu(I_hat) vs mu(I)", status, verdict)
+    # GSH must predict within errors; when the AIC on the fitted runs decisively prefers mu(I)
+    # and the held-out runs favour GSH (or the reverse), the two criteria disagree: undecided
+    by_aic = _aic_prefers(h["aic_gsh_I_hat"], h["aic_mu_I"]) if aic else "tie"
+    status = _mu_status(chi["gsh"], chi["mu_I"], by_aic)
+    return _claim("mu(I_hat) vs mu(I)", status, verdict + (
+        "; the AIC and the held-out runs disagree" if status == UNDECIDED else ""))
 
 
 def density_independent(summary: dict | None) -> dict[str, str]:
@@ -192,11 +226,13 @@ def eq27(train: pd.DataFrame | None, held: pd.DataFrame) -> dict[str, str]:
     if not per:
         return _claim("eq. 27", TOO_LITTLE, "no phi with >= 3 runs",
                       "steady shear at >= 3 rates at one phi")
-    aic = []
+    aic, lost = [], []
     for r in per:
         a, b = r["pressure"], r["pressure_power"]
         if isinstance(a, FitResult) and isinstance(b, FitResult):
             aic.append(f"phi {r['phi']:g}: AIC(P) eq. 27 {a.aic:.1f} vs power {b.aic:.1f}")
+            if _aic_prefers(a.aic, b.aic) == "peer":
+                lost.append(f"{r['phi']:g}")
     # a held-out run belongs to a fitted phi when its target (else measured) phi is within
     # PHI_MATCH of the group's: another rate at that phi, not a phi between the fitted ones
     keys = _phi_key(held, 6) if len(held) else pd.Series(dtype=float)
@@ -215,8 +251,11 @@ def eq27(train: pd.DataFrame | None, held: pd.DataFrame) -> dict[str, str]:
                 if isinstance(res, FitResult):
                     chi[key] += list(_law_z(res, func, v, y, ye) ** 2)
     base = "; ".join(aic) or "no eq.-27 fit converged"
+    if lost:  # a free power law decisively better at some phi (AIC_DECISIVE)
+        base += f"; the power law is decisively better at phi {', '.join(lost)}"
     if not n or not chi["eq27"] or not chi["power"]:
-        return _claim("eq. 27", UNDECIDED, base + "; no held-out run at a fitted phi",
+        return _claim("eq. 27", FAILS if lost else UNDECIDED,
+                      base + "; no held-out run at a fitted phi",
                       "held-out steady runs at a fitted phi and another rate (held_out = "
                       "true)")
     m27, mpow = float(np.mean(chi["eq27"])), float(np.mean(chi["power"]))
@@ -224,7 +263,7 @@ def eq27(train: pd.DataFrame | None, held: pd.DataFrame) -> dict[str, str]:
                f"|sigma*_ij|): mean z^2 eq. 27 {m27:.3g}, power law {mpow:.3g}")
     # a law with large errors predicts "within errors" cheaply: the status asks whether eq. 27
     # predicts within its own and the DEM's errors; both mean z^2 are quoted
-    return _claim("eq. 27", HOLDS if m27 <= Z_FAIL**2 else FAILS, verdict)
+    return _claim("eq. 27", HOLDS if m27 <= Z_FAIL**2 and not lost else FAILS, verdict)
 
 
 def approach_3b6(summary: dict | None, fm: Any, preds: list[Prediction]) -> dict[str, str]:

@@ -199,6 +199,15 @@ def test_verdicts_name_numbers_and_missing_runs(fitted):
     assert v["Haff cooling"]["status"] == "holds", v["Haff cooling"]
     assert v["compaction"]["verdict"].endswith("(the dose per tap is not a material "
                                                "coefficient)")
+    # the held-out runs lie at one phi each, where mu(I) and GSH in I both fit; with the AIC
+    # made decisively against gsh-mu the claim fails, whichever law predicts within errors
+    mh = summary["rheology"]["mu_hat"]
+    against = {**summary, "rheology": {**summary["rheology"], "mu_hat": {
+        **mh, "aic_gsh_I_hat": mh["aic_mu_I"] + 30.0}}}
+    w = {x["claim"]: x for x in verdicts(against, tables["results"], preds, held["results"], fm)}
+    m = w["mu(I_hat) vs mu(I)"]
+    assert m["status"] == ("fails" if "mu(I) has the smaller" in m["verdict"] else
+                           "undecided"), m
     # no data for a claim: it says so and names the runs
     none = {x["claim"]: x for x in verdicts(None, None, [], None)}
     assert none["Haff cooling"]["status"] == "too little data"

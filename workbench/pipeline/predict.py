@@ -99,6 +99,14 @@ def _fit_of(material: Path) -> tuple[dict | None, pd.DataFrame | None]:
             summary = json.loads((material.parent / "fits.json").read_text())
         except (OSError, json.JSONDecodeError):
             summary = None
+    parent = material.parent.parent / "fits.json"  # a flow's folder: the fit of all flows
+    if summary is not None and "compaction" not in summary and parent.is_file():
+        try:  # the sections fitted once for every flow (tapping: no geometry)
+            whole = json.loads(parent.read_text())
+            if (whole.get("flows") or {}).get(material.parent.name) is not None:
+                summary = {**summary, "compaction": whole.get("compaction") or []}
+        except (OSError, json.JSONDecodeError):
+            pass
     if (material.parent / "results.csv").is_file():
         try:
             train = check(pd.read_csv(material.parent / "results.csv", dtype={"run_id": str}))
