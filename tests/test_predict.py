@@ -281,3 +281,22 @@ def test_a_real_sweep_goes_through_fit_material_and_predict(tmp_path, capsys):
             (r["status"] == NOT_PREDICTED and len(str(r["reason"])) > 20), r.to_dict()
     assert "verdicts:" in text and "eq. 27:" in text.split("verdicts:")[-1]
     assert (report_dir / "predict" / "plots").is_dir()
+
+
+def test_a_flows_verdicts_read_the_compaction_fitted_once_for_all_flows(tmp_path):
+    """With several flows the tapping runs are fitted once (no geometry): the fit folder's
+    fits.json holds their compaction beside the flows; a flow's material reads it there."""
+    from workbench.pipeline.predict import _fit_of
+
+    flow = tmp_path / "fits" / "liggghts-walls"
+    flow.mkdir(parents=True)
+    (flow / "material.toml").write_text("[material]\n")
+    (flow / "fits.json").write_text(json.dumps({"rheology": None}))
+    rows = [{"gamma": 2.0, "preferred": "inverse_log"}]
+    (tmp_path / "fits" / "fits.json").write_text(json.dumps(
+        {"compaction": rows, "flows": {"liggghts-walls": {}}}))
+    summary, _ = _fit_of(flow / "material.toml")
+    assert summary["compaction"] == rows
+    # a material outside a fit of several flows does not borrow a neighbour's sections
+    (tmp_path / "fits" / "fits.json").write_text(json.dumps({"compaction": rows}))
+    assert "compaction" not in _fit_of(flow / "material.toml")[0]

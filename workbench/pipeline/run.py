@@ -259,6 +259,8 @@ def fit_tables(tables: dict[str, str | None], out: Path) -> dict[str, Any]:
         for f in flows.values():
             summary["tables"] = summary["tables"] + f["tables"]
             summary["plots"] = summary["plots"] + f["plots"]
+        # the whole fit, flows included (a flow's predictions read the sections fitted once)
+        atomic_write(out / "fits.json", json.dumps(summary, indent=2, default=float) + "\n")
         return summary
     except (TableError, FitError, ValueError) as exc:
         return {"error": f"{type(exc).__name__}: {exc}"}
