@@ -110,6 +110,7 @@ def plot_run(run_id: str, preds: list[Prediction], path: Path) -> Path | None:
         axes[0][0].legend(fontsize=8)
     else:
         ax = axes[0][0]
+        gsh_labelled = False
         for i, p in enumerate(scalars):
             d, e = float(p.dem[0]), float(p.dem_err[0])
             ax.errorbar([i], [1.0], yerr=[e / abs(d)], fmt="o", mfc="none", color="C0",
@@ -117,7 +118,8 @@ def plot_run(run_id: str, preds: list[Prediction], path: Path) -> Path | None:
             if p.status == PREDICTED:
                 ax.errorbar([i + OFFSET], [float(p.gsh[0]) / d],
                             yerr=[float(p.gsh_err[0]) / abs(d)], fmt="s", mfc="none",
-                            color="C1", capsize=3, label="GSH" if i == 0 else None)
+                            color="C1", capsize=3, label=None if gsh_labelled else "GSH")
+                gsh_labelled = True
             else:
                 ax.annotate("not predicted", (i, 1.0), rotation=90, fontsize=7,
                             xytext=(4, 4), textcoords="offset points")
