@@ -26,8 +26,9 @@ demo: setup
 # two workers, one per core (whole files per worker); then the tests that use both cores
 # themselves (MPI ranks, parallel sweeps, a Dask cluster), alone
 test: setup
-	$(BIN)/python -m pytest -q -n 2 --dist loadfile -m "not serial" --durations=15
-	$(BIN)/python -m pytest -q -m serial --durations=5
+	@runs=$$(mktemp -d) && export WORKBENCH_TEST_RUNS=$$runs && \
+	$(BIN)/python -m pytest -q -n 2 --dist loadfile -m "not serial" --durations=15 && \
+	$(BIN)/python -m pytest -q -m serial --durations=5; rc=$$?; rm -rf $$runs; exit $$rc
 
 lint: setup
 	$(BIN)/ruff check .

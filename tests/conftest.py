@@ -58,7 +58,13 @@ def toy(tmp_path, monkeypatch):
 def runs_root(tmp_path_factory) -> Path:
     """The runs directory the shared runs of the session live in: one for every pytest-xdist
     worker, so that a run asked for by two workers runs once (the second waits on the job
-    lock, then takes it from the cache)."""
+    lock, then takes it from the cache). ``$WORKBENCH_TEST_RUNS`` names one for several
+    sessions (``make test`` gives its parallel and its serial session the same, so the serial
+    one takes the runs both ask for from the cache)."""
+    if os.environ.get("WORKBENCH_TEST_RUNS"):
+        shared = Path(os.environ["WORKBENCH_TEST_RUNS"])
+        shared.mkdir(parents=True, exist_ok=True)
+        return shared
     if os.environ.get("PYTEST_XDIST_WORKER"):
         shared = tmp_path_factory.getbasetemp().parent / "shared-runs"
         shared.mkdir(exist_ok=True)
