@@ -13,9 +13,17 @@ from unittest import mock
 import numpy as np
 import pandas as pd
 import pytest
+from gsh_tables import (  # noqa: I001  (the tests' own helper module)
+    RHO_P,
+    RHO_REF,
+    cessation_table,
+    steady_table,
+    tapping_table,
+    transient_table,
+)
 
 import gsh_model
-from comparisons import columns, report
+from comparisons import report
 from comparisons.material_fit import (
     ASSUMED,
     DETERMINED,
@@ -26,74 +34,28 @@ from comparisons.material_fit import (
 from gsh_model import Material, MaterialError, critical_state, protocols, simulate_homogeneous
 from workbench.cli import main
 
-RHO_P = 2500.0
 #: phi_lp 0.585, phi_cp 0.632: a compaction over 30 taps that fixes phi_bar (test_fits_gsh)
 TRUE = Material.default().replace(B0=1e6, lam=60.0, lam1=15.0, Delta_c=0.05,
                                   rho_lp=0.585 * 2500.0, rho_cp=0.632 * 2500.0)
-RHO_REF = 1500.0   # phi 0.6: the transient's and the cessation run's density
-P_OVER_B0 = 1e-6
 
 
 def _steady(m, phis=(0.59, 0.6, 0.61), rates=(1.0, 10.0, 50.0, 150.0, 300.0), rel=0.003,
             seed=0):
-    rng = np.random.default_rng(seed)
-    rows = []
-    for phi in phis:
-        rho = RHO_P * phi
-        cs = critical_state(m, rho)
-        for v in rates:
-            P, S = cs.P(v), cs.sigma_s(v)
-            tk = float(gsh_model.thermo.kinetic_temperature(m.b(rho), cs.T_g(v)))
-            vals = {"P": P, "sigma_s": S, "tau": S / np.sqrt(2), "mu": S / P / np.sqrt(2),
-                    "T_k": tk, "I": np.sqrt(2) * v * 0.002 / np.sqrt(P / RHO_P), "phi": phi,
-                    "shear_rate_measured": np.sqrt(2) * v}
-            row = {"run_id": "tr" if (phi, v) == (0.6, rates[0]) else f"r{phi}-{v}",
-                   "kind": "simple_shear", "phi_target": phi, "d": 0.002, "rho_p": RHO_P,
-                   "friction": 0.5, "restitution": 0.5}
-            for k, x in vals.items():
-                e = rel * abs(x) if k != "phi" else 1e-4
-                noisy = k in ("P", "sigma_s", "mu", "T_k")
-                row[k], row[f"{k}_err"] = x * (1 + rel * rng.normal()) if noisy else x, e
-            rows.append(row)
-    return columns.check(pd.DataFrame(rows))
+    return steady_table(m, [("tr" if (phi, v) == (0.6, rates[0]) else f"r{phi}-{v}", phi, v)
+                            for phi in phis for v in rates], rel, seed)
 
 
 def _transient(m, noise=0.01, seed=1):
-    cs = critical_state(m, RHO_REF)
-    t_end = 8 / (m.lam1 * cs.f)
-    res = simulate_homogeneous(m, protocols.shear_rate(1.0), t_end,
-                               {"T_g": cs.f, "u_s": 0.0, "Delta": 0.3 * cs.Delta_c,
-                                "rho": RHO_REF}, rtol=1e-10, t_eval=np.linspace(0, t_end, 120))
-    rng = np.random.default_rng(seed)
-    return pd.DataFrame({"run_id": "tr", "phi": RHO_REF / RHO_P,
-                         "shear_rate_measured": np.sqrt(2), "strain": np.sqrt(2) * res.t,
-                         "P": res.P + noise * res.P[-1] * rng.normal(size=res.t.size),
-                         "sigma_s": res.sigma_s
-                         + noise * res.sigma_s[-1] * rng.normal(size=res.t.size),
-                         "youngs_modulus": m.B0})
+    return transient_table(m, "tr", 0.3, noise, seed)
 
 
 def _cessation(m, v_s0=4.0, seed=2):
     """The walls stop at steady shear at v_s0: gsh_model integrates the cessation."""
-    cs = critical_state(m, RHO_REF)
-    t = np.r_[0.0, np.geomspace(1e-3, 30.0, 60)] / (m.R_T * cs.f * v_s0)
-    res = simulate_homogeneous(m, protocols.cessation(), float(t[-1]),
-                               {"T_g": cs.f * v_s0, "u_s": cs.u_c, "Delta": cs.Delta_c,
-                                "rho": RHO_REF}, rtol=1e-10, t_eval=t)
-    tk = gsh_model.thermo.kinetic_temperature(m.b(RHO_REF), res.T_g)
-    rng = np.random.default_rng(seed)
-    return pd.DataFrame({"run_id": "c", "phi": RHO_REF / RHO_P,
-                         "shear_rate_measured": np.sqrt(2) * v_s0, "t_s": res.t,
-                         "T_k": tk * np.exp(0.02 * rng.normal(size=t.size))})
+    return cessation_table(m, "c", v_s0, seed)
 
 
 def _tapping(m, seed=3):
-    n = np.arange(31.0)
-    phi = gsh_model.compaction.packing_after_taps(n, m.rho_lp / RHO_P, m.rho_cp / RHO_P, 0.59,
-                                                  30.0, P_OVER_B0)
-    phi = phi + np.random.default_rng(seed).normal(scale=2e-4, size=n.size)
-    return pd.DataFrame({"run_id": "t", "gamma": 2.0, "tap": n, "phi": phi,
-                         "P_base": 2 * P_OVER_B0 * m.B0, "youngs_modulus": m.B0})
+    return tapping_table(m, "t", seed)
 
 
 class _NoPlots:

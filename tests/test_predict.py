@@ -13,20 +13,24 @@ from unittest import mock
 import numpy as np
 import pandas as pd
 import pytest
+from gsh_tables import (  # noqa: I001  (the tests' own helper module)
+    RHO_P,
+    RHO_REF,
+    cessation_table,
+    steady_table,
+    tapping_table,
+    transient_table,
+)
 
-import gsh_model
-from comparisons import columns, report
+from comparisons import report
 from comparisons.claims import verdicts
 from comparisons.fitted_material import FittedMaterial
 from comparisons.material_fit import fit_material, write_material
 from comparisons.predict import predict_tables
 from comparisons.predict_eval import NOT_PREDICTED, PREDICTED
-from gsh_model import Material, critical_state, protocols, simulate_homogeneous
+from gsh_model import Material
 from workbench.cli import main
 
-RHO_P = 2500.0
-RHO_REF = 1500.0   # phi 0.6: the transients' and the cessation's density (the gauge)
-P_OVER_B0 = 1e-6
 #: the generating material; its b(rho) shape (a, b1/b0) differs from the placeholder's
 #: (Material.default()), so that nothing predicted can lean on the placeholder's shape
 TRUE = Material.default().replace(B0=1e6, lam=60.0, lam1=15.0, Delta_c=0.05, a=0.3,
@@ -35,64 +39,20 @@ TRUE = Material.default().replace(B0=1e6, lam=60.0, lam1=15.0, Delta_c=0.05, a=0
 OTHER = TRUE.replace(R_T=TRUE.R_T * 0.5, lam=TRUE.lam * 1.5)
 
 
-def _row(m, phi, v, run_id, rel, rng):
-    rho = RHO_P * phi
-    cs = critical_state(m, rho)
-    P, S = cs.P(v), cs.sigma_s(v)
-    vals = {"P": P, "sigma_s": S, "tau": S / np.sqrt(2), "mu": S / P / np.sqrt(2),
-            "T_k": float(gsh_model.thermo.kinetic_temperature(m.b(rho), cs.T_g(v))),
-            "I": np.sqrt(2) * v * 0.002 / np.sqrt(P / RHO_P), "phi": phi,
-            "shear_rate_measured": np.sqrt(2) * v}
-    row = {"run_id": run_id, "kind": "simple_shear", "phi_target": phi, "d": 0.002,
-           "rho_p": RHO_P, "friction": 0.5, "restitution": 0.5}
-    for k, x in vals.items():
-        noisy = k in ("P", "sigma_s", "mu", "T_k")
-        row[k] = x * (1 + rel * rng.normal()) if noisy else x
-        row[f"{k}_err"] = rel * abs(x) if k != "phi" else 1e-4
-    return row
-
-
 def _steady(m, points, rel=0.003, seed=0):
-    rng = np.random.default_rng(seed)
-    return columns.check(pd.DataFrame([_row(m, phi, v, rid, rel, rng)
-                                       for rid, phi, v in points]))
+    return steady_table(m, points, rel, seed)
 
 
 def _transient(m, run_id, d0_ratio, seed):
-    cs = critical_state(m, RHO_REF)
-    t_end = 8 / (m.lam1 * cs.f)
-    res = simulate_homogeneous(m, protocols.shear_rate(1.0), t_end,
-                               {"T_g": cs.f, "u_s": 0.0, "Delta": d0_ratio * cs.Delta_c,
-                                "rho": RHO_REF}, rtol=1e-10, t_eval=np.linspace(0, t_end, 120))
-    rng = np.random.default_rng(seed)
-    return pd.DataFrame({"run_id": run_id, "phi": RHO_REF / RHO_P,
-                         "shear_rate_measured": np.sqrt(2), "strain": np.sqrt(2) * res.t,
-                         "P": res.P + 0.01 * res.P[-1] * rng.normal(size=res.t.size),
-                         "sigma_s": res.sigma_s
-                         + 0.01 * res.sigma_s[-1] * rng.normal(size=res.t.size),
-                         "youngs_modulus": m.B0})
+    return transient_table(m, run_id, d0_ratio, 0.01, seed)
 
 
 def _cessation(m, run_id, v_s0, seed):
-    cs = critical_state(m, RHO_REF)
-    t = np.r_[0.0, np.geomspace(1e-3, 30.0, 60)] / (m.R_T * cs.f * v_s0)
-    res = simulate_homogeneous(m, protocols.cessation(), float(t[-1]),
-                               {"T_g": cs.f * v_s0, "u_s": cs.u_c, "Delta": cs.Delta_c,
-                                "rho": RHO_REF}, rtol=1e-10, t_eval=t)
-    tk = gsh_model.thermo.kinetic_temperature(m.b(RHO_REF), res.T_g)
-    rng = np.random.default_rng(seed)
-    return pd.DataFrame({"run_id": run_id, "phi": RHO_REF / RHO_P,
-                         "shear_rate_measured": np.sqrt(2) * v_s0, "t_s": res.t,
-                         "T_k": tk * np.exp(0.02 * rng.normal(size=t.size))})
+    return cessation_table(m, run_id, v_s0, seed)
 
 
 def _tapping(m, seed=3):
-    n = np.arange(31.0)
-    phi = gsh_model.compaction.packing_after_taps(n, m.rho_lp / RHO_P, m.rho_cp / RHO_P, 0.59,
-                                                  30.0, P_OVER_B0)
-    phi = phi + np.random.default_rng(seed).normal(scale=2e-4, size=n.size)
-    return pd.DataFrame({"run_id": "tap", "gamma": 2.0, "tap": n, "phi": phi,
-                         "P_base": 2 * P_OVER_B0 * m.B0, "youngs_modulus": m.B0})
+    return tapping_table(m, "tap", seed)
 
 
 FIT_POINTS = [("tr" if (phi, v) == (0.6, 1.0) else f"r{phi}-{v}", phi, v)
