@@ -170,6 +170,11 @@ def propagate(func: Callable[..., float], result: FitResult, names: Sequence[str
     return float(np.sqrt(max(grad @ cov @ grad, 0.0)))
 
 
+#: see :func:`profile_interval`: a rise of ``sqrt(delta chi2)`` beyond this many times the
+#: target is taken for a step (bisected), not followed by regula falsi
+CLIFF = 10.0
+
+
 def profile_interval(model: Callable, x, y, yerr, result: FitResult, name: str,
                      bounds: tuple[Sequence[float], Sequence[float]] | None = None,
                      nsigma: float = 2.0, scale_chi2: bool = False, max_evals: int = 10,
@@ -182,6 +187,10 @@ def profile_interval(model: Callable, x, y, yerr, result: FitResult, name: str,
     bound. Each end is found by a safeguarded secant on ``sqrt(delta chi2)``, which is linear
     in the parameter for a linear model (so a linear model's profile interval is its
     linearised one), from the linearised end: typically 3-5 refits of the other parameters.
+    Each refit starts the others where the linearised likelihood puts them, or at the
+    nearest point's optimum where that is better (e.g. where the linear shift leaves the
+    model's domain); a bracket whose outer point rises above ``CLIFF * nsigma`` (a domain's
+    edge or another step, where regula falsi would creep) is bisected.
 
     >>> xs = np.linspace(0, 1, 20); r = fit(lambda x, a, b: a + b * x, xs, 2 + 3 * xs,
     ...                                     np.full(20, 0.1), p0=[1, 1], names=["a", "b"])
@@ -204,7 +213,8 @@ def profile_interval(model: Callable, x, y, yerr, result: FitResult, name: str,
     cov = np.asarray(result.covariance, dtype=float)
     shift = cov[:, i] / cov[i, i]   # d(others)/d(this) along the linearised profile
 
-    def rise(value: float, start: np.ndarray) -> tuple[float, np.ndarray]:
+    def rise(value: float, start: np.ndarray, fallback: np.ndarray | None = None
+             ) -> tuple[float, np.ndarray]:
         p = p_hat.copy()
         p[i] = value
 
@@ -213,6 +223,10 @@ def profile_interval(model: Callable, x, y, yerr, result: FitResult, name: str,
             return (y - model(x, *p)) / yerr
 
         q0 = np.clip(start[free], lo_b[free], hi_b[free])
+        if fallback is not None:   # the linearised start, unless the plain one is better
+            q1 = np.clip(fallback[free], lo_b[free], hi_b[free])
+            if np.sum(resid(q1)**2) < np.sum(resid(q0)**2):
+                q0 = q1
         sol = least_squares(resid, q0, bounds=(lo_b[free], hi_b[free]), method="trf",
                             x_scale="jac", max_nfev=2000)
         full = p.copy()
@@ -229,7 +243,7 @@ def profile_interval(model: Callable, x, y, yerr, result: FitResult, name: str,
             value = float(np.clip(value, min(edge, p_hat[i]), max(edge, p_hat[i])))
             near = min(pts, key=lambda q: abs(q[0] - value))
             # start the others where the linearised likelihood puts them for this value
-            z, p_at = rise(value, near[2] + shift * (value - near[0]))
+            z, p_at = rise(value, near[2] + shift * (value - near[0]), near[2])
             pts.append((value, z, p_at))
             if abs(z - target) < tol:
                 end = value
@@ -241,7 +255,8 @@ def profile_interval(model: Callable, x, y, yerr, result: FitResult, name: str,
             above = [q for q in pts if q[1] >= target]
             if above:   # bracketed: regula falsi between the innermost point above and below
                 a = min(above, key=lambda q: side * q[0])
-                value = below[0] + (target - below[1]) * (a[0] - below[0]) / (a[1] - below[1])
+                value = below[0] + (target - below[1]) * (a[0] - below[0]) / (a[1] - below[1]) \
+                    if a[1] < CLIFF * target else 0.5 * (below[0] + a[0])
             else:       # secant from the centre (or the last two points) outwards
                 b2 = sorted(pts, key=lambda q: side * q[0])[-2]
                 slope = (below[1] - b2[1]) / (below[0] - b2[0]) if below[0] != b2[0] else 0.0

@@ -20,7 +20,7 @@ from gsh_model import closed_forms, critical, thermo
 from gsh_model import compaction as gsh_compaction
 
 __all__ = ["eq27_pressure", "eq27_shear", "gsh_mu_of_Ihat", "gsh_mu_of_I", "gsh_T_k",
-           "stresses_3b6", "cooling_T_k", "compaction_phi", "phi_lp_of"]
+           "stresses_3b6", "cooling_T_k", "compaction_phi", "phi_lp_of", "phi_bar_of"]
 
 
 def eq27_pressure(v_s, P_c, e_p):
@@ -89,3 +89,8 @@ def compaction_phi(n, phi_lp, phi_cp, phi0, kappa, p_over_b0):
 def phi_lp_of(phi_bar, phi_cp):
     """``phi_lp`` of a ``phi_bar`` (eq. 2b-4, :func:`gsh_model.compaction.phi_lp_of`)."""
     return gsh_compaction.phi_lp_of(phi_bar, phi_cp)
+
+
+def phi_bar_of(phi_lp, phi_cp):
+    """``phi_bar`` of a ``phi_lp`` (eq. 2b-4, :func:`gsh_model.compaction.phi_bar`)."""
+    return gsh_compaction.phi_bar(phi_lp, phi_cp)
