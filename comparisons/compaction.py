@@ -20,8 +20,8 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from .fitting import FitError, FitResult, fit, fit_best, propagate
-from .gsh_laws import compaction_phi, phi_lp_of
+from .fitting import FitError, FitResult, fit, fit_best, profile_interval, propagate
+from .gsh_laws import compaction_phi, phi_bar_of, phi_lp_of
 from .models import inverse_log_compaction
 from .selection import compare
 
@@ -41,35 +41,80 @@ def fit_inverse_log(n, phi, err, label="inverse_log") -> FitResult:
                label=label)
 
 
+#: the parameters of the GSH compaction fit that get a 2-sigma profile-likelihood interval:
+#: those whose linearised intervals under-cover (see :func:`fit_gsh_compaction`)
+PROFILED = ("phi_bar", "phi_lp", "log10_kappa")
+
+
+def _reparametrised(best: FitResult, names: list[str], forward) -> FitResult:
+    """``best`` in the parameters ``q = forward(p)`` (``p`` the fitted parameters, in the
+    order of the covariance): values ``q(p_hat)``, covariance ``J C J^T`` with ``J = dq/dp``
+    (central differences), the same chi-square; so that a profile in ``q`` starts from its
+    linearised end."""
+    p = np.array(list(best.params.values())[:len(best.covariance)], dtype=float)
+    q = np.asarray(forward(p), dtype=float)
+    jac = np.zeros((len(q), len(p)))
+    for j in range(len(p)):
+        h = 1e-7 * max(abs(p[j]), 1.0)
+        up, dn = p.copy(), p.copy()
+        up[j] += h
+        dn[j] -= h
+        jac[:, j] = (np.asarray(forward(up)) - np.asarray(forward(dn))) / (2 * h)
+    cov = jac @ np.asarray(best.covariance) @ jac.T
+    return FitResult(best.model, dict(zip(names, map(float, q), strict=True)),
+                     dict(zip(names, map(float, np.sqrt(np.diag(cov))), strict=True)),
+                     best.n_points, best.chi2, best.chi2_red, best.aic, best.bic, cov,
+                     dict(best.report))
+
+
 def fit_gsh_compaction(n, phi, err, p_over_b0: float, label="gsh_compaction",
-                       max_nfev: int = 400) -> FitResult:
+                       max_nfev: int = 400, intervals: bool = True) -> FitResult:
     """GSH compaction fit (see the module docstring); raises FitError on failure.
 
     ``B`` depends on ``phi_lp`` only through ``phi_bar`` (eq. 2b-4,
     :func:`gsh_model.compaction.phi_bar`); the fitted parameter is
     ``log_span = ln(phi_cp - phi_bar)`` (its errors are closer to Gaussian than those of
     ``phi_bar``); ``phi_bar`` and ``phi_lp`` (:func:`gsh_model.compaction.phi_lp_of`) are
-    derived, their errors propagated with the covariance. Caveat (synthetic tests, 50 trials):
-    the linearised 2-sigma intervals of ``phi_bar`` and ``log10_kappa`` cover the truth in only
-    84-88 % of trials (nominal 95 %); those of ``phi_cp`` and ``phi0`` in >= 90 %.
+    derived, their (linearised) errors propagated with the covariance.
+
+    With ``intervals``, 2-sigma profile-likelihood intervals of :data:`PROFILED` in
+    ``result.intervals`` (``report["interval_sigma"] = 2``): that of ``log10_kappa`` on the
+    fitted model; those of the derived ``phi_bar`` and ``phi_lp`` on the same law
+    re-parametrised in ``(phi_bar, phi_cp, phi0, log10_kappa)`` and
+    ``(phi_lp, phi_cp, phi0, log10_kappa)``, from the fit transformed by the Jacobian of the
+    change of variables (:func:`_reparametrised`), within the fit's bounds (``phi_bar`` from
+    ``phi_cp - 0.74``, the largest span, to the largest ``phi0``) and its domain
+    ``phi_bar < phi0 < phi_cp``; an end that reaches a bound is the bound (the data often
+    leave ``phi_bar`` unbounded below). Each costs 3-10 refits of the other three parameters.
+    Synthetic tests (``tests/test_fits_gsh.py``: data from :func:`gsh_model.compaction.
+    packing_after_taps`, 30 taps, noise 5e-4): the 2-sigma profile intervals of ``phi_bar``,
+    ``phi_lp``, ``log10_kappa`` hold the truth in 98 / 98 / 98 % of 50 trials (seed 21) and
+    98.7 / 98.7 / 98.0 % of 150 (seed 31); the linearised ones in only 86 / 86 / 88 % and
+    84.7 / 84.7 / 94.7 % (nominal 95.4 %). The linearised ``phi0`` covers 100 / 97 %,
+    ``phi_cp`` 96 % / 89.3 % (no profile: not asked for, and ``phi_cp`` is about linear).
     """
     phi = np.asarray(phi, dtype=float)
 
-    def model(n, log_span, phi_cp, phi0, log_kappa):
-        pb = phi_cp - np.exp(log_span)
+    def law(n, pb, phi_cp, phi0, log_kappa):
         if not pb < phi0 < phi_cp:
             return np.full(len(n), 10.0)  # outside the domain: a large, smooth penalty
         return compaction_phi(n, phi_lp_of(pb, phi_cp), phi_cp, phi0, 10.0**log_kappa,
                               p_over_b0)
 
+    def model(n, log_span, phi_cp, phi0, log_kappa):
+        return law(n, phi_cp - np.exp(log_span), phi_cp, phi0, log_kappa)
+
+    def law_lp(n, phi_lp, phi_cp, phi0, log_kappa):
+        return law(n, phi_bar_of(phi_lp, phi_cp), phi_cp, phi0, log_kappa)
+
     top = float(phi.max())
     first = [np.log(top + 0.005 - float(phi[0]) + 0.05), top + 0.005, float(phi[0])]
+    lo, hi = [np.log(1e-3), top - 0.02, 0.3, -3.0], [np.log(0.74), 0.74, top, 8.0]
     best = fit_best(model, n, phi, err,
                     starts=[first + [lk] for lk in (0.0, 1.0, 2.0, 3.0)],  # dose: decades
                     names=["log_span", "phi_cp", "phi0", "log10_kappa"],
-                    bounds=([np.log(1e-3), top - 0.02, 0.3, -3.0],
-                            [np.log(0.74), 0.74, top, 8.0]),
-                    absolute_sigma=True, label=label, max_nfev=max_nfev)
+                    bounds=(lo, hi), absolute_sigma=True, label=label, max_nfev=max_nfev)
+
     def bar(log_span, phi_cp):
         return phi_cp - float(np.exp(log_span))
 
@@ -77,6 +122,21 @@ def fit_gsh_compaction(n, phi, err, p_over_b0: float, label="gsh_compaction",
         return phi_lp_of(bar(log_span, phi_cp), phi_cp)
 
     p = best.params
+    if intervals:
+        rest = ["phi_cp", "phi0", "log10_kappa"]
+        low_bar = bar(hi[0], p["phi_cp"])   # the widest span at the fitted phi_cp
+        ends = {"log10_kappa": profile_interval(model, n, phi, err, best, "log10_kappa",
+                                                bounds=(lo, hi), max_nfev=max_nfev)}
+        for name, func, q_law, q_lo, q_hi in (
+                ("phi_bar", bar, law, low_bar, top),
+                ("phi_lp", loose, law_lp, phi_lp_of(low_bar, p["phi_cp"]), hi[1])):
+            alt = _reparametrised(best, [name] + rest,
+                                  lambda x, f=func: [f(x[0], x[1]), *x[1:]])
+            ends[name] = profile_interval(q_law, n, phi, err, alt, name,
+                                          bounds=([q_lo] + lo[1:], [q_hi] + hi[1:]),
+                                          max_nfev=max_nfev)
+        best.intervals.update({k: (float(a), float(b)) for k, (a, b) in ends.items()})
+        best.report["interval_sigma"] = 2.0
     for name, func in (("phi_bar", bar), ("phi_lp", loose)):
         value = func(p["log_span"], p["phi_cp"])
         best.errors[name] = propagate(func, best, ["log_span", "phi_cp"])

@@ -178,7 +178,7 @@ CLIFF = 10.0
 def profile_interval(model: Callable, x, y, yerr, result: FitResult, name: str,
                      bounds: tuple[Sequence[float], Sequence[float]] | None = None,
                      nsigma: float = 2.0, scale_chi2: bool = False, max_evals: int = 10,
-                     tol: float = 0.02) -> tuple[float, float]:
+                     tol: float = 0.02, max_nfev: int = 2000) -> tuple[float, float]:
     """Profile-likelihood interval of the fitted parameter ``name`` of ``result`` (a
     :func:`fit` of ``model`` to ``y +- yerr``): the values where the chi-square minimised over
     the other parameters exceeds its minimum by ``nsigma^2`` (by ``nsigma^2 chi2_red`` with
@@ -190,7 +190,8 @@ def profile_interval(model: Callable, x, y, yerr, result: FitResult, name: str,
     Each refit starts the others where the linearised likelihood puts them, or at the
     nearest point's optimum where that is better (e.g. where the linear shift leaves the
     model's domain); a bracket whose outer point rises above ``CLIFF * nsigma`` (a domain's
-    edge or another step, where regula falsi would creep) is bisected.
+    edge or another step, where regula falsi would creep) is bisected. ``max_nfev`` limits
+    each refit (one that stops there overstates the rise, a narrower interval).
 
     >>> xs = np.linspace(0, 1, 20); r = fit(lambda x, a, b: a + b * x, xs, 2 + 3 * xs,
     ...                                     np.full(20, 0.1), p0=[1, 1], names=["a", "b"])
@@ -228,7 +229,7 @@ def profile_interval(model: Callable, x, y, yerr, result: FitResult, name: str,
             if np.sum(resid(q1)**2) < np.sum(resid(q0)**2):
                 q0 = q1
         sol = least_squares(resid, q0, bounds=(lo_b[free], hi_b[free]), method="trf",
-                            x_scale="jac", max_nfev=2000)
+                            x_scale="jac", max_nfev=max_nfev)
         full = p.copy()
         full[free] = sol.x
         return float(np.sqrt(max(2.0 * sol.cost - result.chi2, 0.0))), full

@@ -28,7 +28,9 @@ Checks of the gauge's consequences, reported beside the table: ``c_T = eta1 / (3
 
 Intervals: the profile-likelihood 2-sigma intervals of the 3b-6 fit for ``B`` (hence
 ``B0``, with ``rho_lp``, ``rho_cp`` held at their values) and ``Delta_c`` where one run fixes
-them; ``value -+ 2 error`` (linearised) elsewhere, the table says which.
+them, and of the compaction fit for ``phi_lp`` (hence ``rho_lp``) where one Gamma fixes it;
+``value -+ 2 error`` (linearised) elsewhere (several runs or Gammas averaged), the table says
+which.
 """
 
 from __future__ import annotations
@@ -129,6 +131,18 @@ def _resolved(p: Parameter) -> Parameter:
     return p
 
 
+#: what the synthetic tests measured for the tapping intervals (tests/test_fits_gsh.py:
+#: GSH compaction data made by gsh_model, 30 taps, the fit's own noise model)
+TAP_COVERAGE = {
+    "phi_cp": "phi_cp's linearised 2-sigma interval covers the truth in 89-96 % of synthetic "
+              "tests",
+    "phi_lp": "the 2-sigma profile-likelihood interval of phi_lp covers the truth in 98-99 % "
+              "of synthetic tests (the linearised one in only 85-86 %)",
+    "phi_lp_linear": "per Gamma the linearised 2-sigma intervals of phi_lp cover the truth in "
+                     "only 85-86 % of synthetic tests (the profile ones in 98-99 %)",
+}
+
+
 def fit_material(summary: dict[str, Any], rho_p: float | None) -> dict[str, Parameter]:
     """The identifiability table of a fit summary (:func:`comparisons.report.run_fits`) for
     grains of density ``rho_p`` (kg/m^3; None: no density can be given in kg/m^3, and what
@@ -144,6 +158,7 @@ def fit_material(summary: dict[str, Any], rho_p: float | None) -> dict[str, Para
     dens = rho_p if _ok(rho_p) else None
 
     # ---- densities from tapping
+    assumed = "with P/B0 fixed by B0 = the grains' Young's modulus (an assumption)"
     for name, key, what in (("rho_cp", "phi_cp", "end point phi_cp"),
                             ("rho_lp", "phi_lp", "phi_lp from phi_bar (eq. 2b-4)")):
         if taps and dens:
@@ -151,10 +166,18 @@ def fit_material(summary: dict[str, Any], rho_p: float | None) -> dict[str, Para
             p = Parameter(name, DETERMINED, "kg/m^3", v * dens, e * dens,
                           observable=f"tapping: GSH compaction fit, {what}, "
                                      f"{len(taps)} Gamma(s)",
-                          note="with P/B0 fixed by B0 = the grains' Young's modulus (an "
-                               "assumption); the linearised 2-sigma intervals of phi_bar "
-                               "cover 84-88 % in synthetic tests")
-            out[name] = _resolved(_linear(p))
+                          note=f"{assumed}; {TAP_COVERAGE[key]}")
+            if name == "rho_lp" and len(taps) == 1 and _ok(taps[0].get("phi_lp_lo")) and \
+                    _ok(taps[0].get("phi_lp_hi")):
+                p.low, p.high = taps[0]["phi_lp_lo"] * dens, taps[0]["phi_lp_hi"] * dens
+                p.interval = "profile likelihood"
+                out[name] = _resolved(p)
+            else:
+                if name == "rho_lp" and len(taps) > 1:
+                    p.note = (f"{assumed}; the linearised interval of the weighted mean of "
+                              f"{len(taps)} Gammas (one Gamma's profile interval does not "
+                              f"average): {TAP_COVERAGE['phi_lp_linear']}")
+                out[name] = _resolved(_linear(p))
         else:
             out[name] = Parameter(name, NOT_DETERMINED, "kg/m^3", note=(
                 "tapping runs (kind tapping) compacting towards phi_cp" if not taps else

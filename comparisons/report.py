@@ -28,6 +28,7 @@ from workbench.core.atomic import atomic_csv, atomic_write
 
 from . import plots
 from .columns import check_table, replica_means
+from .compaction import PROFILED as COMPACTION_PROFILED
 from .compaction import fit_tapping
 from .cooling import fit_cessation
 from .exponent_report import cooling_exponents, rheology_exponents, write_rheology
@@ -180,7 +181,10 @@ def _compaction(taps: pd.DataFrame, out: Path, reports: dict, summary: dict) -> 
             for law in ("inverse_log", "gsh")},
          **{k: _value(r["gsh"], k) for k in _TAP},
          **{f"{k}_err": _value(r["gsh"], k, True) for k in _TAP},
-         "p_over_B0": r["gsh"].report["p_over_B0"] if isinstance(r["gsh"], FitResult) else None}
+         "p_over_B0": r["gsh"].report["p_over_B0"] if isinstance(r["gsh"], FitResult) else None,
+         **{f"{k}_{end}": (r["gsh"].intervals[k][i] if isinstance(r["gsh"], FitResult)
+                           and k in r["gsh"].intervals else None)
+            for k in COMPACTION_PROFILED for i, end in enumerate(("lo", "hi"))}}
         for r in rows]
     return write_table(table, out, "compaction") + \
         [p for p in [plots.compaction(taps, rows, out)] if p]

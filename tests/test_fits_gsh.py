@@ -10,7 +10,13 @@ import pandas as pd
 import pytest
 
 from comparisons import FitError
-from comparisons.compaction import fit_gsh_compaction, fit_inverse_log, fit_tapping
+from comparisons.compaction import PROFILED as COMPACTION_PROFILED
+from comparisons.compaction import (
+    _reparametrised,
+    fit_gsh_compaction,
+    fit_inverse_log,
+    fit_tapping,
+)
 from comparisons.cooling import fit_cooling
 from comparisons.gsh_laws import stresses_3b6
 from comparisons.kinetic import pressure_ratio
@@ -19,7 +25,7 @@ from comparisons.rheology import density_independence, fit_per_phi
 from comparisons.selection import compare
 from comparisons.transients import fit_transient_gsh
 from gsh_model import Material, critical_state, protocols, simulate_homogeneous
-from gsh_model.compaction import packing_after_taps, packing_after_taps_ode
+from gsh_model.compaction import packing_after_taps, packing_after_taps_ode, phi_bar
 
 TRIALS = 50
 TAPS = np.arange(31.0)
@@ -49,9 +55,15 @@ def test_compaction_quadrature_equals_direct_integration():
         assert np.max(np.abs(a - b)) < 1e-6
 
 
+def _gsh_clean():
+    return packing_after_taps(TAPS, GSH_TAP["phi_lp"], GSH_TAP["phi_cp"], GSH_TAP["phi0"],
+                              10 ** GSH_TAP["log10_kappa"], P_OVER_B0)
+
+
 def _compaction_trials(clean, own: str, truth: dict, trials: int, seed: int):
     """``trials`` noisy copies of ``clean`` (sigma 5e-4), each fitted by both laws: per trial
-    whether the generating law ``own`` covered ``truth`` within 2 sigma, and the AIC pick."""
+    whether the generating law ``own`` covered ``truth`` within 2 sigma, and the AIC pick
+    (the GSH fit without its profile intervals, which these tests do not use)."""
     rng = np.random.default_rng(seed)
     sigma = 5e-4
     err = np.full(TAPS.shape, sigma)
@@ -62,7 +74,8 @@ def _compaction_trials(clean, own: str, truth: dict, trials: int, seed: int):
         for name, fn, extra in (("gsh", fit_gsh_compaction, (P_OVER_B0,)),
                                 ("inverse_log", fit_inverse_log, ())):
             try:
-                fits[name] = fn(TAPS, y, err, *extra)
+                fits[name] = fn(TAPS, y, err, *extra, **(
+                    {"intervals": False} if name == "gsh" else {}))
             except FitError:
                 pass
         hits.append(own in fits and _covered(fits[own], truth))
@@ -75,13 +88,51 @@ def test_gsh_compaction_fit_recovers_and_is_preferred_on_its_own_data():
     GSH over inverse-log in >= 90 % (50 trials). The linearised errors of phi_bar (phi_lp) and
     log10 kappa are optimistic for this strongly nonlinear model: measured coverage 84-88 % at
     2 sigma (2 parameter sets, 50 trials), below the 90 % target, so they are not asserted
-    here (noted in the fits' docstring)."""
-    clean = packing_after_taps(TAPS, GSH_TAP["phi_lp"], GSH_TAP["phi_cp"], GSH_TAP["phi0"],
-                               10 ** GSH_TAP["log10_kappa"], P_OVER_B0)
-    hits, picks = _compaction_trials(clean, "gsh", {k: GSH_TAP[k] for k in ("phi_cp", "phi0")},
-                                     TRIALS, seed=21)
+    here; their profile-likelihood intervals are (the next test)."""
+    hits, picks = _compaction_trials(_gsh_clean(), "gsh",
+                                     {k: GSH_TAP[k] for k in ("phi_cp", "phi0")}, TRIALS,
+                                     seed=21)
     assert np.mean(hits) >= 0.9, np.mean(hits)
     assert np.mean(picks == "gsh") >= 0.9, np.mean(picks == "gsh")
+
+
+@pytest.mark.parametrize("trials", [pytest.param(50, marks=pytest.mark.slow), 10])
+def test_gsh_compaction_profile_intervals_cover_on_gsh_model_data(trials):
+    """The 2-sigma profile-likelihood intervals of phi_bar, phi_lp and log10 kappa (the
+    parameters whose linearised intervals under-cover) hold the truth in >= 90 % of trials on
+    data made by gsh_model (the recovery test's truth, noise and seed). Measured, 50 trials:
+    profile 98 / 98 / 98 %, linearised 86 / 86 / 88 %; 150 trials of seed 31: profile
+    98.7 / 98.7 / 98.0 %, linearised 84.7 / 84.7 / 94.7 %. A trial
+    costs ~1.6 s (the fit 0.5 s, three profiles), so CI runs the first 10 of the 50."""
+    rng = np.random.default_rng(21)
+    sigma = 5e-4
+    err = np.full(TAPS.shape, sigma)
+    truth = {"phi_bar": phi_bar(GSH_TAP["phi_lp"], GSH_TAP["phi_cp"]),
+             "phi_lp": GSH_TAP["phi_lp"], "log10_kappa": GSH_TAP["log10_kappa"]}
+    clean = _gsh_clean()
+    fits = []
+    for _ in range(trials):
+        y = clean + rng.normal(scale=sigma, size=TAPS.shape)
+        try:
+            fits.append(fit_gsh_compaction(TAPS, y, err, P_OVER_B0))
+        except FitError:
+            fits.append(None)   # a failed fit covers nothing
+    ok = [r for r in fits if r is not None]
+    assert all(set(r.intervals) == set(COMPACTION_PROFILED) for r in ok)
+    # each interval holds its estimate; the re-parametrised fit's linearised errors (the
+    # Jacobian-transformed covariance the profile starts from) are the propagated ones
+    assert all(r.intervals[k][0] <= r.params[k] <= r.intervals[k][1] for r in ok
+               for k in truth)
+    alt = _reparametrised(ok[0], ["phi_bar", "phi_cp", "phi0", "log10_kappa"],
+                          lambda q: [q[1] - np.exp(q[0]), *q[1:]])
+    assert alt.errors["phi_bar"] == pytest.approx(ok[0].errors["phi_bar"], rel=1e-4)
+    assert alt.errors["phi0"] == pytest.approx(ok[0].errors["phi0"], rel=1e-9)
+
+    def inside(r, k, v):
+        return r is not None and r.intervals[k][0] <= v <= r.intervals[k][1]
+
+    cover = {k: np.mean([inside(r, k, v) for r in fits]) for k, v in truth.items()}
+    assert all(c >= 0.9 for c in cover.values()), cover
 
 
 @pytest.mark.parametrize("trials", [pytest.param(50, marks=pytest.mark.slow), 15])

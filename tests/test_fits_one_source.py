@@ -92,6 +92,7 @@ CALLS = {
     (gsh_model.compaction, "packing_after_taps"): lambda d: compaction.fit_tapping(
         d["tapping"]),
     (gsh_model.compaction, "phi_lp_of"): lambda d: compaction.fit_tapping(d["tapping"]),
+    (gsh_model.compaction, "phi_bar"): lambda d: compaction.fit_tapping(d["tapping"]),
 }
 
 

@@ -137,6 +137,22 @@ def test_every_determined_coefficient_is_the_generating_one(fitted):
     assert params["B0"].error > 10 * params["Delta_c"].error / params["Delta_c"].value * \
         params["B0"].value
     assert params["Delta_c"].interval == "profile likelihood"
+    # one Gamma: rho_lp's interval is the compaction fit's profile interval of phi_lp
+    (tap,) = summary["compaction"]
+    assert params["rho_lp"].interval == "profile likelihood"
+    assert (params["rho_lp"].low, params["rho_lp"].high) == pytest.approx(
+        (tap["phi_lp_lo"] * RHO_P, tap["phi_lp_hi"] * RHO_P))
+    assert params["rho_cp"].interval == "linearised"
+    assert all(tap[f"{k}_{end}"] is not None for k in ("phi_bar", "phi_lp", "log10_kappa")
+               for end in ("lo", "hi"))
+
+
+def test_several_gammas_average_rho_lp_with_the_linearised_interval(fitted):
+    summary, _, _ = fitted
+    two = dict(summary, compaction=[dict(summary["compaction"][0], gamma=g) for g in (2, 4)])
+    p = fit_material(two, RHO_P)["rho_lp"]
+    assert p.interval == "linearised" and "weighted mean of 2 Gammas" in p.note
+    assert "profile ones in 98-99 %" in p.note
 
 
 def test_the_table_says_what_is_assumed_and_what_is_not_determined(fitted):
