@@ -43,7 +43,7 @@ def fit_inverse_log(n, phi, err, label="inverse_log") -> FitResult:
 
 #: the parameters of the GSH compaction fit that get a 2-sigma profile-likelihood interval:
 #: those whose linearised intervals under-cover (see :func:`fit_gsh_compaction`)
-PROFILED = ("phi_bar", "phi_lp", "log10_kappa")
+PROFILED = ("phi_bar", "phi_lp", "phi_cp", "log10_kappa")
 
 
 def _reparametrised(best: FitResult, names: list[str], forward) -> FitResult:
@@ -90,8 +90,9 @@ def fit_gsh_compaction(n, phi, err, p_over_b0: float, label="gsh_compaction",
     packing_after_taps`, 30 taps, noise 5e-4): the 2-sigma profile intervals of ``phi_bar``,
     ``phi_lp``, ``log10_kappa`` hold the truth in 98 / 98 / 98 % of 50 trials (seed 21) and
     98.7 / 98.7 / 98.0 % of 150 (seed 31); the linearised ones in only 86 / 86 / 88 % and
-    84.7 / 84.7 / 94.7 % (nominal 95.4 %). The linearised ``phi0`` covers 100 / 97 %,
-    ``phi_cp`` 96 % / 89.3 % (no profile: not asked for, and ``phi_cp`` is about linear).
+    84.7 / 84.7 / 94.7 % (nominal 95.4 %). ``phi_cp`` is profiled on the fitted model: 96 % and
+    91.3 % (linearised 96 % and 89.3 %, under the 90 % target in the larger run). The
+    linearised ``phi0`` covers 100 / 97 %.
     """
     phi = np.asarray(phi, dtype=float)
 
@@ -125,8 +126,8 @@ def fit_gsh_compaction(n, phi, err, p_over_b0: float, label="gsh_compaction",
     if intervals:
         rest = ["phi_cp", "phi0", "log10_kappa"]
         low_bar = bar(hi[0], p["phi_cp"])   # the widest span at the fitted phi_cp
-        ends = {"log10_kappa": profile_interval(model, n, phi, err, best, "log10_kappa",
-                                                bounds=(lo, hi), max_nfev=max_nfev)}
+        ends = {k: profile_interval(model, n, phi, err, best, k, bounds=(lo, hi),
+                                    max_nfev=max_nfev) for k in ("phi_cp", "log10_kappa")}
         for name, func, q_law, q_lo, q_hi in (
                 ("phi_bar", bar, law, low_bar, top),
                 ("phi_lp", loose, law_lp, phi_lp_of(low_bar, p["phi_cp"]), hi[1])):

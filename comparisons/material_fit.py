@@ -134,8 +134,10 @@ def _resolved(p: Parameter) -> Parameter:
 #: what the synthetic tests measured for the tapping intervals (tests/test_fits_gsh.py:
 #: GSH compaction data made by gsh_model, 30 taps, the fit's own noise model)
 TAP_COVERAGE = {
-    "phi_cp": "phi_cp's linearised 2-sigma interval covers the truth in 89-96 % of synthetic "
-              "tests",
+    "phi_cp": "the 2-sigma profile-likelihood interval of phi_cp covers the truth in "
+              "91-96 % of synthetic tests (the linearised one in 89-96 %)",
+    "phi_cp_linear": "per Gamma the linearised 2-sigma intervals of phi_cp cover the truth in "
+                     "89-96 % of synthetic tests (the profile ones in 91-96 %)",
     "phi_lp": "the 2-sigma profile-likelihood interval of phi_lp covers the truth in 98-99 % "
               "of synthetic tests (the linearised one in only 85-86 %)",
     "phi_lp_linear": "per Gamma the linearised 2-sigma intervals of phi_lp cover the truth in "
@@ -167,16 +169,16 @@ def fit_material(summary: dict[str, Any], rho_p: float | None) -> dict[str, Para
                           observable=f"tapping: GSH compaction fit, {what}, "
                                      f"{len(taps)} Gamma(s)",
                           note=f"{assumed}; {TAP_COVERAGE[key]}")
-            if name == "rho_lp" and len(taps) == 1 and _ok(taps[0].get("phi_lp_lo")) and \
-                    _ok(taps[0].get("phi_lp_hi")):
-                p.low, p.high = taps[0]["phi_lp_lo"] * dens, taps[0]["phi_lp_hi"] * dens
+            if len(taps) == 1 and _ok(taps[0].get(f"{key}_lo")) and \
+                    _ok(taps[0].get(f"{key}_hi")):
+                p.low, p.high = taps[0][f"{key}_lo"] * dens, taps[0][f"{key}_hi"] * dens
                 p.interval = "profile likelihood"
                 out[name] = _resolved(p)
             else:
-                if name == "rho_lp" and len(taps) > 1:
+                if len(taps) > 1:
                     p.note = (f"{assumed}; the linearised interval of the weighted mean of "
                               f"{len(taps)} Gammas (one Gamma's profile interval does not "
-                              f"average): {TAP_COVERAGE['phi_lp_linear']}")
+                              f"average): {TAP_COVERAGE[key + '_linear']}")
                 out[name] = _resolved(_linear(p))
         else:
             out[name] = Parameter(name, NOT_DETERMINED, "kg/m^3", note=(

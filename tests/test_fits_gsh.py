@@ -98,17 +98,18 @@ def test_gsh_compaction_fit_recovers_and_is_preferred_on_its_own_data():
 
 @pytest.mark.parametrize("trials", [pytest.param(50, marks=pytest.mark.slow), 10])
 def test_gsh_compaction_profile_intervals_cover_on_gsh_model_data(trials):
-    """The 2-sigma profile-likelihood intervals of phi_bar, phi_lp and log10 kappa (the
+    """The 2-sigma profile-likelihood intervals of phi_bar, phi_lp, phi_cp and log10 kappa (the
     parameters whose linearised intervals under-cover) hold the truth in >= 90 % of trials on
     data made by gsh_model (the recovery test's truth, noise and seed). Measured, 50 trials:
-    profile 98 / 98 / 98 %, linearised 86 / 86 / 88 %; 150 trials of seed 31: profile
-    98.7 / 98.7 / 98.0 %, linearised 84.7 / 84.7 / 94.7 %. A trial
+    profile 98 / 98 / 96 / 98 %, linearised 86 / 86 / 96 / 88 %; 150 trials of seed 31:
+    profile 98.7 / 98.7 / 91.3 / 98.0 %, linearised 84.7 / 84.7 / 89.3 / 94.7 %. A trial
     costs ~1.6 s (the fit 0.5 s, three profiles), so CI runs the first 10 of the 50."""
     rng = np.random.default_rng(21)
     sigma = 5e-4
     err = np.full(TAPS.shape, sigma)
     truth = {"phi_bar": phi_bar(GSH_TAP["phi_lp"], GSH_TAP["phi_cp"]),
-             "phi_lp": GSH_TAP["phi_lp"], "log10_kappa": GSH_TAP["log10_kappa"]}
+             "phi_lp": GSH_TAP["phi_lp"], "phi_cp": GSH_TAP["phi_cp"],
+             "log10_kappa": GSH_TAP["log10_kappa"]}
     clean = _gsh_clean()
     fits = []
     for _ in range(trials):

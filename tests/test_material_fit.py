@@ -99,14 +99,14 @@ def test_every_determined_coefficient_is_the_generating_one(fitted):
     assert params["B0"].error > 10 * params["Delta_c"].error / params["Delta_c"].value * \
         params["B0"].value
     assert params["Delta_c"].interval == "profile likelihood"
-    # one Gamma: rho_lp's interval is the compaction fit's profile interval of phi_lp
+    # one Gamma: rho_lp's and rho_cp's intervals are the compaction fit's profile intervals
     (tap,) = summary["compaction"]
-    assert params["rho_lp"].interval == "profile likelihood"
-    assert (params["rho_lp"].low, params["rho_lp"].high) == pytest.approx(
-        (tap["phi_lp_lo"] * RHO_P, tap["phi_lp_hi"] * RHO_P))
-    assert params["rho_cp"].interval == "linearised"
-    assert all(tap[f"{k}_{end}"] is not None for k in ("phi_bar", "phi_lp", "log10_kappa")
-               for end in ("lo", "hi"))
+    for name, key in (("rho_lp", "phi_lp"), ("rho_cp", "phi_cp")):
+        assert params[name].interval == "profile likelihood"
+        assert (params[name].low, params[name].high) == pytest.approx(
+            (tap[f"{key}_lo"] * RHO_P, tap[f"{key}_hi"] * RHO_P))
+    assert all(tap[f"{k}_{end}"] is not None for k in ("phi_bar", "phi_lp", "phi_cp",
+                                                        "log10_kappa") for end in ("lo", "hi"))
 
 
 def test_several_gammas_average_rho_lp_with_the_linearised_interval(fitted):
@@ -115,6 +115,9 @@ def test_several_gammas_average_rho_lp_with_the_linearised_interval(fitted):
     p = fit_material(two, RHO_P)["rho_lp"]
     assert p.interval == "linearised" and "weighted mean of 2 Gammas" in p.note
     assert "profile ones in 98-99 %" in p.note
+    p = fit_material(two, RHO_P)["rho_cp"]
+    assert p.interval == "linearised" and "weighted mean of 2 Gammas" in p.note
+    assert "profile ones in 91-96 %" in p.note
 
 
 def test_the_table_says_what_is_assumed_and_what_is_not_determined(fitted):
