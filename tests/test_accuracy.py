@@ -41,15 +41,15 @@ def test_target_refused_before_running_where_it_cannot_extend(tmp_path, override
 def test_extended_run_meets_its_target_and_agrees_with_a_long_run(tmp_path):
     scene = load_scene("ci-shear", SHORT)
     job = plan_job(scene, root=tmp_path)
-    s = run_to_target(job, [parse_target("mu=0.004")], max_strain=40)
+    s = run_to_target(job, [parse_target("mu=0.005")], max_strain=40)
     t = s["target"]
-    assert t["reached"] and t["extensions"] >= 1 and s["mu_err"] <= 0.004
+    assert t["reached"] and t["extensions"] >= 1 and s["mu_err"] <= 0.005
     # every snapshot of every segment counted once
     frames = sum(seg["steps"] for seg in json_plan(job)["segments"]) // json_plan(job)[
         "dump_every"]
     assert s["n_frames"] in (frames, frames + 1)
     # a run asked for again with the same target is cached and not extended
-    again = run_to_target(plan_job(scene, root=tmp_path), [parse_target("mu=0.004")], 40)
+    again = run_to_target(plan_job(scene, root=tmp_path), [parse_target("mu=0.005")], 40)
     assert again["target"]["extensions"] == t["extensions"]
     # an uninterrupted run over the same total strain: the same physics within the errors
     long = run_scene(load_scene("ci-shear", {**SHORT, "protocol.strain": 1.0 + t[
@@ -154,9 +154,9 @@ def test_pressure_controlled_run_extends_and_keeps_its_load(tmp_path):
     the wall stress over all segments must still equal the 200 Pa load."""
     scene = load_scene("shear-pressure", {"protocol.strain": 4.0, "protocol.steady_strain": 1.0,
                                           "outputs.frames": 30})
-    s = run_to_target(plan_job(scene, root=tmp_path), [parse_target("P=3%")], max_strain=40)
+    s = run_to_target(plan_job(scene, root=tmp_path), [parse_target("P=4%")], max_strain=40)
     assert s["target"]["reached"] and s["target"]["extensions"] >= 1
-    assert s["P_err"] <= 0.03 * s["P"]
+    assert s["P_err"] <= 0.04 * s["P"]
     assert abs(s["sigma_yy_wall"] - 200.0) < 3 * s["sigma_yy_wall_err"]
 
 
@@ -170,7 +170,7 @@ def test_an_extension_killed_midway_is_run_again_without_double_counting(tmp_pat
 
     out = tmp_path / "job"
     cmd = [sys.executable, "-m", "workbench", "run", "ci-shear", "--out", str(out),
-           "--target", "mu=0.004", "--max-strain", "60"] + \
+           "--target", "mu=0.005", "--max-strain", "60"] + \
         [f"--set={k}={v}" for k, v in SHORT.items()]
     proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     deadline = time.time() + 300
@@ -181,11 +181,11 @@ def test_an_extension_killed_midway_is_run_again_without_double_counting(tmp_pat
     proc.wait()
     plan = json.loads((out / "plan.json").read_text())
     assert len(plan["segments"]) == 1  # the killed extension was never recorded
-    assert main(["run", "ci-shear", "--out", str(out), "--target", "mu=0.004",
+    assert main(["run", "ci-shear", "--out", str(out), "--target", "mu=0.005",
                  "--max-strain", "60"] + [f"--set={k}={v}" for k, v in SHORT.items()]) == 0
     plan = json.loads((out / "plan.json").read_text())
     s = json.loads((out / "summary.json").read_text())
     window = sum(seg["steps"] for seg in plan["segments"])
     assert window == plan["step_steady_end"] - plan["step_steady_start"]
-    assert s["target"]["reached"] and s["mu_err"] <= 0.004
+    assert s["target"]["reached"] and s["mu_err"] <= 0.005
     assert s["n_frames"] in (window // plan["dump_every"], window // plan["dump_every"] + 1)

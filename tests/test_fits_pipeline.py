@@ -69,7 +69,7 @@ def test_fit_on_real_runs(tmp_path, capsys):
     from workbench.runner import run_scene
     from workbench.scenes import load_scene
 
-    for rate in (25.0, 50.0, 100.0, 200.0):
+    for rate in (50.0, 100.0, 200.0, 400.0):
         run_scene(load_scene("ci-shear", {"protocol.shear_rate": rate, "protocol.strain": 5.0,
                                           "protocol.steady_strain": 1.5,
                                           "protocol.grow_steps": 4000,

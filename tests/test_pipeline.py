@@ -185,7 +185,8 @@ def reference(tiny_file, tmp_path_factory, wrapper):
         n0 = _launches(log)
         first = run_sweep(load_sweep(tiny_file), runs=runs, jobs=2, progress=False)
         n1 = _launches(log)
-        second = run_sweep(load_sweep(tiny_file), runs=runs, jobs=2, progress=False)
+        # the cache is what is tested the second time: no fit (the first run's is checked)
+        second = run_sweep(load_sweep(tiny_file), runs=runs, jobs=2, progress=False, fit=False)
         n2 = _launches(log)
     finally:
         if old is None:
@@ -241,7 +242,7 @@ def test_killed_sweep_resumes_with_the_same_table(reference, tiny_file, tmp_path
     finished_before = sum(r["state"] == "finished" for r in job_states(runs))
     assert 1 <= finished_before < 4
 
-    resumed = run_sweep(load_sweep(tiny_file), runs=runs, jobs=2, progress=False)
+    resumed = run_sweep(load_sweep(tiny_file), runs=runs, jobs=2, progress=False, fit=False)
     assert resumed["jobs_cached"] == finished_before
     assert resumed["jobs_run"] == 4 - finished_before and resumed["jobs_failed"] == 0
     # deterministic serial LIGGGHTS: the resumed table equals the uninterrupted one exactly
@@ -285,7 +286,7 @@ def test_dask_localcluster_sweep_equals_the_local_pool(reference, tiny_file, tmp
             half = tmp_path / "half.toml"
             half.write_text(TINY_SWEEP.replace("[0.55, 0.57]", "[0.57]"))
             summary = run_sweep(load_sweep(half), runs=tmp_path / "runs", executor=ex,
-                                progress=False)
+                                progress=False, fit=False)
         finally:
             ex.close()
     assert summary["jobs_run"] == 2 and summary["jobs_failed"] == 0
