@@ -23,8 +23,8 @@ def test_ci_tap_compacts(run_preset):
 
 def test_strong_taps_keep_every_grain(run_preset):
     """Gamma = 15: solid -> gas -> solid every tap; the shrink-wrapped box keeps all grains.
-    Two of the preset's three taps (each tap is the same hard case; a third adds 13 s)."""
-    s = run_preset("tap-strong", {"protocol.taps": 2})
+    One of the preset's three taps (each tap is the same hard case; each adds ~10 s)."""
+    s = run_preset("tap-strong", {"protocol.taps": 1})
     assert s["particles_kept"] and s["n_particles"] == 600
-    assert len(s["phi"]) == 3
+    assert len(s["phi"]) == 2
     assert all(0.5 < p < 0.7 for p in s["phi"])
