@@ -41,6 +41,11 @@ from .fitted_material import FittedMaterial
 #: an undetermined coefficient matters for a quantity when halving or doubling it moves the
 #: prediction by more than this fraction of the DEM error at some point
 SENSITIVITY = 0.1
+#: ... or when it moves the prediction by more than this fraction of the relative change of
+#: the coefficient (``|d ln q| > ELASTICITY |d ln c|``): a placeholder that sits where the
+#: quantity is small (e.g. ``lam`` far above any fitted value, making ``mu_s`` ~ 1e-4) still
+#: controls it, however little it moves in absolute terms
+ELASTICITY = 0.05
 PREDICTED, NOT_PREDICTED = "predicted", "not predicted"
 
 Model = Callable[[Any], dict[str, np.ndarray]]
@@ -130,6 +135,22 @@ def _safe(model: Model, material_factory: Callable[[], Any]) -> dict[str, np.nda
     return {k: np.atleast_1d(np.asarray(v, dtype=float)) for k, v in out.items()}
 
 
+def _moves(alt: np.ndarray, base: np.ndarray, dem_err: np.ndarray, step: float) -> bool:
+    """Whether a variant moved the prediction: by more than :data:`SENSITIVITY` of the DEM
+    error, or (relatively) by more than :data:`ELASTICITY` of the coefficient's log-change
+    ``step``.
+
+    >>> b = np.array([5e-5]); e = np.array([0.004])
+    >>> _moves(2 * b, b, e, np.log(2)), _moves(b * (1 + 1e-4), b, e, np.log(2))
+    (True, False)
+    """
+    absolute = np.abs(alt - base) > SENSITIVITY * dem_err
+    with np.errstate(divide="ignore", invalid="ignore"):
+        relative = np.abs(np.log(np.abs(alt) / np.abs(base))) > ELASTICITY * step
+    relative = relative & np.isfinite(np.log(np.abs(base)))
+    return bool(np.any(absolute | relative))
+
+
 def evaluate(fm: FittedMaterial, rhos: list[float], model: Model, observed: list[Observed],
              run_id: str = "", protocol: str = "") -> list[Prediction]:
     """Every quantity of ``observed`` predicted by ``model`` (module docstring); ``rhos``: the
@@ -145,9 +166,10 @@ def evaluate(fm: FittedMaterial, rhos: list[float], model: Model, observed: list
     sensitive: dict[str, list[str]] = {o.quantity: [] for o in observed}
     for name, scale in fm.variants():
         alt = _safe(model, lambda scale=scale: fm.material(rhos, scale))
+        step = abs(np.log(max(scale.values())) if scale else 0.0) or np.log(2.0)
         for o in observed:
-            moved = isinstance(alt, str) or not np.all(
-                np.abs(alt[o.quantity] - base[o.quantity]) <= SENSITIVITY * o.dem_err)
+            moved = isinstance(alt, str) or _moves(alt[o.quantity], base[o.quantity],
+                                                   o.dem_err, step)
             if moved and name not in sensitive[o.quantity]:
                 sensitive[o.quantity].append(name)
     var = {o.quantity: np.zeros_like(base[o.quantity]) for o in observed}
@@ -171,6 +193,9 @@ def evaluate(fm: FittedMaterial, rhos: list[float], model: Model, observed: list
             needs = "; ".join(f"{n}: {fm.need(n)}" for n in names)
             out.append(pred(o, NOT_PREDICTED, "depends on what the material does not "
                             f"determine ({', '.join(names)}); needs {needs}"))
+        elif not np.all(np.isfinite(var[o.quantity])):
+            out.append(pred(o, NOT_PREDICTED, "the model cannot be evaluated one standard "
+                            "error away from the fitted coefficients (no predictive error)"))
         else:
             out.append(pred(o, PREDICTED, gsh=base[o.quantity],
                             gsh_err=np.sqrt(var[o.quantity])))

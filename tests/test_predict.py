@@ -260,3 +260,24 @@ def test_a_flows_verdicts_read_the_compaction_fitted_once_for_all_flows(tmp_path
     # a material outside a fit of several flows does not borrow a neighbour's sections
     (tmp_path / "fits" / "fits.json").write_text(json.dumps({"compaction": rows}))
     assert "compaction" not in _fit_of(flow / "material.toml")[0]
+
+
+def test_a_quantity_led_by_a_far_placeholder_is_not_predicted(fitted):
+    """With lam undetermined its placeholder (Material.default()'s, far above a fitted value)
+    controls mu_s: not predicted, even where the DEM errors are so wide that no absolute move
+    counts; T_k = eta1 v_s^2/(3 R_T rho) does not involve lam and stays predicted. (On the
+    2026-12-16 demo's Lees-Edwards material, whose lam is undetermined, mu_s was 'predicted' at
+    5e-5 against the DEM's 0.57-0.67 before the relative criterion of
+    comparisons.predict_eval._moves; now none of its 57 quantities is.)"""
+    summary, out, tables = fitted
+    full = FittedMaterial.from_toml(out / "material.toml")
+    values = {k: v for k, v in full.values.items() if k != "lam"}
+    fm = FittedMaterial.from_values(values, {k: full.errors.get(k, 0.0) for k in values},
+                                    rho_p=full.rho_p, rho_ref=full.rho_ref)
+    res = _held(TRUE, "", 10)["results"]
+    for col in ("P", "sigma_s", "tau", "mu"):   # DEM errors so wide that no absolute move counts
+        res[f"{col}_err"] = res[f"{col}_err"] * 1e4
+    preds = {(p.run_id, p.quantity): p for p in predict_tables(fm, {"results": res})}
+    mu = preds[("h-slow", "mu_s")]
+    assert mu.status == NOT_PREDICTED and "lam" in mu.reason, mu
+    assert preds[("h-slow", "T_k")].status == PREDICTED
