@@ -182,7 +182,9 @@ def predict_transient(fm: FittedMaterial, g: pd.DataFrame,
     eps, P, S = eps[keep], g["P"].to_numpy(float)[keep], g["sigma_s"].to_numpy(float)[keep]
     if len(eps) < 5:
         return []
-    v_s = float(g["shear_rate_measured"].iloc[0]) * scale  # the bulk v_s (scale has 1/sqrt2)
+    # the bulk v_s = gamma_dot_measured / sqrt(2) (the transients' shear_rate_measured is the
+    # bulk rate; ``scale`` converts the nominal strain, it is not a rate factor)
+    v_s = float(g["shear_rate_measured"].iloc[0]) / math.sqrt(2.0)
     phi = float(g["phi"].iloc[0])
     rho_p = fm.rho_p or (float(results.loc[results["run_id"] == run_id, "rho_p"].iloc[0])
                          if results is not None and "rho_p" in results else 2500.0)

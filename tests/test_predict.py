@@ -281,3 +281,4 @@ def test_a_quantity_led_by_a_far_placeholder_is_not_predicted(fitted):
     mu = preds[("h-slow", "mu_s")]
     assert mu.status == NOT_PREDICTED and "lam" in mu.reason, mu
     assert preds[("h-slow", "T_k")].status == PREDICTED
+
