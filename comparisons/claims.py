@@ -309,13 +309,16 @@ def haff(summary: dict | None, preds: list[Prediction]) -> dict[str, str]:
     held = _held(preds, "T_k_ratio", "cessation")
     ztext, zmax = _zsummary(held)
     if not ces:
-        return _claim("Haff cooling", TOO_LITTLE, "no fitted cessation run; " + (ztext or ""),
+        return _claim("Haff cooling", TOO_LITTLE, "no fitted cessation run" +
+                      (f"; {ztext}" if ztext else ""),
                       "cessation runs (protocol.cessation = true)")
     parts = [f"m = {_pm(c['m'], c['m_err'])} (phi {c['phi']:.3g}; z vs 2 = "
              f"{c['z_m_vs_2']:.2g})" if c.get("m") is not None else
              f"m {c.get('m_verdict')}" for c in ces]
     off = any(c.get("m") is not None and abs(c["z_m_vs_2"]) > 2 for c in ces)
-    status = FAILS if off or (zmax is not None and zmax > Z_FAIL) else HOLDS
+    validated = any(c.get("m") is not None for c in ces)  # an m the harness let through
+    status = FAILS if off or (zmax is not None and zmax > Z_FAIL) else (
+        HOLDS if validated or zmax is not None else UNDECIDED)
     return _claim("Haff cooling", status, "; ".join(parts) + "; held-out T_k(t)/T_k(steady): "
                   + (ztext or "none") + _not_predicted(held),
                   "" if held else "a held-out cessation run (held_out = true)")

@@ -168,6 +168,11 @@ def test_verdicts_name_numbers_and_missing_runs(fitted):
     m = w["mu(I_hat) vs mu(I)"]
     assert m["status"] == ("fails" if "mu(I) has the smaller" in m["verdict"] else
                            "undecided"), m
+    # an exponent the harness did not validate decides nothing (it was 'holds')
+    from comparisons.claims import haff
+    unvalidated = {"cooling": [{"m_estimate": 1.4, "m": None, "m_verdict": "cannot decide",
+                                "phi": 0.56, "z_m_vs_2": None}]}
+    assert haff(unvalidated, [])["status"] == "undecided"
     # no data for a claim: it says so and names the runs
     none = {x["claim"]: x for x in verdicts(None, None, [], None)}
     assert none["Haff cooling"]["status"] == "too little data"
@@ -282,3 +287,17 @@ def test_a_quantity_led_by_a_far_placeholder_is_not_predicted(fitted):
     assert mu.status == NOT_PREDICTED and "lam" in mu.reason, mu
     assert preds[("h-slow", "T_k")].status == PREDICTED
 
+
+
+def test_a_material_of_another_flow_is_refused(tmp_path):
+    """A material fitted between walls is not applied to Lees-Edwards runs (the results.csv
+    beside it names the flow it was fitted on)."""
+    from workbench.core.fields import Refusal
+    from workbench.pipeline.predict import _same_flow
+
+    (tmp_path / "material.toml").write_text("[material]\n")
+    pd.DataFrame({"engine": ["liggghts"], "geometry": ["walls"]}).to_csv(
+        tmp_path / "results.csv", index=False)
+    _same_flow(tmp_path / "material.toml", "liggghts-walls")
+    with pytest.raises(Refusal, match="fitted on liggghts-walls runs"):
+        _same_flow(tmp_path / "material.toml", "lammps-lees_edwards")

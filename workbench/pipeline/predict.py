@@ -73,6 +73,21 @@ def _flow_key(results: pd.DataFrame | None) -> pd.Series | None:
     return results["engine"].astype(str) + "-" + results["geometry"].astype(str)
 
 
+def _same_flow(material: Path, flow: str) -> None:
+    """Refuse a material fitted on runs of another flow (engine x geometry) than ``flow``, as
+    the ``results.csv`` beside it says (a material without one is taken as given)."""
+    table = material.parent / "results.csv"
+    if not table.is_file():
+        return
+    try:
+        fitted = _flow_key(pd.read_csv(table, usecols=lambda c: c in ("engine", "geometry")))
+    except (OSError, ValueError):
+        return
+    if fitted is not None and len(fitted) and flow not in set(fitted):
+        raise Refusal(f"{material} was fitted on {', '.join(sorted(set(fitted)))} runs and the "
+                      f"selected runs are {flow}: give that flow's material (or the fit folder)")
+
+
 def _materials(material: Path, flows: list[str]) -> dict[str, Path]:
     """flow -> material file: one file for every flow, or a folder's per-flow files."""
     if material.is_file():
@@ -179,6 +194,8 @@ def predict_runs(runs: str | Path, material: str | Path, out: str | Path = "pred
         raise Refusal(f"the selected runs span {len(flows)} flows ({', '.join(flows)}) and "
                       f"{material} is one material: --select numerics.engine=... and "
                       "geometry.boundary=..., or give the fit folder (one material per flow)")
+    if material.is_file() and key is not None:
+        _same_flow(material, flows[0])
     meta = {"runs": str(runs), "select": select or {}}
     if len(flows) == 1:
         return {**predict_tables_with(mats[flows[0]], tables, out, plots,
