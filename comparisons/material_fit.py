@@ -254,7 +254,7 @@ def fit_material(summary: dict[str, Any], rho_p: float | None) -> dict[str, Para
                 out[name] = _resolved(p)
             else:
                 out[name] = _resolved(_linear(p))
-            if name != "Delta_c":
+            if name != "Delta_c" and out[name].status == DETERMINED:  # else: what it needs
                 out[name].note = "in the gauge f(rho_ref) = 1; the same f at every density " \
                                  "is assumed where several runs are averaged"
         else:

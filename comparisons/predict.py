@@ -55,7 +55,8 @@ TAPPING_REASON = (
     "t_e, and T_e t_e is set by the tap (Gamma), not by a material coefficient: the fit "
     "gives kappa per Gamma (comparisons/compaction.py) and no law kappa(Gamma), so phi(taps) "
     "at another Gamma is not predicted")
-SIGMA_S_P = "mu_s = sigma_s/P, sigma_s = |sigma*_ij| (mu = tau/P is mu_s/sqrt(2))"
+SIGMA_S_P = ("mu_s = sigma_s/P, sigma_s = |sigma*_ij| (mu = tau/P equals mu_s/sqrt(2) in GSH "
+             "simple shear, not in the DEM, whose normal stresses differ)")
 
 
 def steady_model(rho: float, v_s: float, pressure: float | None = None,

@@ -202,3 +202,13 @@ def test_gsh_cooling_fit_covers_the_cessation_gsh_model_integrates():
     for k, v in truth.items():
         cover = np.mean([abs(r.params[k] - v) <= 2 * r.errors[k] for r in fits])
         assert cover >= 0.9, (k, cover)
+
+
+def test_an_unresolved_lam_says_what_would_determine_it(fitted):
+    """A transient's lambda f with an error larger than half its value is not determined, and
+    its note says what run would determine it (the gauge sentence overwrote it)."""
+    summary, _, _ = fitted
+    tr = [dict(t, lambda_f_err=10 * t["lambda_f"]) for t in summary["transients"]]
+    p = fit_material(dict(summary, transients=tr), RHO_P)["lam"]
+    assert p.status == NOT_DETERMINED
+    assert "do not resolve it" in p.note and "start-up transients" in p.note, p.note
