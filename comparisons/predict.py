@@ -24,6 +24,9 @@ the material's: in the fit's gauge ``b(rho_ref) = eta1 / (R_T rho_ref)``, and in
 ``T_g = f v_s`` with ``f^2 = eta1 / (R_T b rho)``, so ``T_k = eta1 v_s^2 / (3 R_T rho)``
 whatever the (undetermined) shape of ``b(rho)``: ``c_T = eta1 / (3 R_T rho)`` is the fitted
 prefactor (``material_fit``'s ``check_c_T`` compares it with the steady runs of the fit).
+That holds when ``eta1`` and ``R_T`` are both fixed at ``rho_ref``; the fitted material takes
+``R_T`` at the cessation run's density, so its ``T_k`` carries ``f(rho_ces)/f(rho_ref)``
+(known limitation, see the README).
 """
 
 from __future__ import annotations
