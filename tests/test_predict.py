@@ -237,6 +237,10 @@ def test_a_real_sweep_goes_through_fit_material_and_predict(tmp_path, capsys):
     assert len(fitted) == 2 and (report_dir / "fits" / "material.toml").is_file()
     pred = json.loads((report_dir / "predict" / "predict.json").read_text())
     assert pred["n_runs"] == 1
+    # the report's summaries name the files where they are, not in the folder they were built in
+    for name in ("predict/predict.json", "fits/fits.json"):
+        written = (report_dir / name).read_text()
+        assert ".tmp" not in written and str(report_dir) in written, name
     rows = pd.read_csv(report_dir / "predict" / "predictions.csv", dtype={"run_id": str})
     assert set(rows["run_id"]) - set(fitted["run_id"]) == set(rows["run_id"])
     assert not rows["in_fit"].any()

@@ -183,9 +183,21 @@ def _run_planned(sweep: Sweep, runs: Path, out: Path, jobs, np, scheduler, clust
                 fits["material"] = write_materials(fits, tmp / "fits")
                 if held_dirs:
                     predictions = _predict_held(runs, held_dirs, tmp)
-            if (tmp / "fits" / "fits.json").exists():  # its file names, where they will be
-                atomic_write(tmp / "fits" / "fits.json", json.dumps(
-                    _retarget(fits, str(tmp), str(out)), indent=2, default=float) + "\n")
+            # every summary's file names, where they will be once the report is in place
+            for path in [tmp / "fits" / "fits.json", *(tmp / "fits").glob("*/fits.json"),
+                         *(tmp / "predict").glob("**/predict.json")]:
+                if path.parent == tmp / "fits":
+                    data = fits
+                else:
+                    try:
+                        data = json.loads(path.read_text())
+                    except (OSError, json.JSONDecodeError):
+                        continue
+                if path.exists():
+                    atomic_write(path, json.dumps(_retarget(data, str(tmp), str(out)), indent=2,
+                                                  default=float) + "\n")
+            if predictions is not None:
+                predictions = _retarget(predictions, str(tmp), str(out))
         failures = [{"path": r["path"], "error": r.get("error"),
                      "log_tail": r.get("log_tail", "")}
                     for r in records if r["state"] == "failed"]
