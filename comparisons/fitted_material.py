@@ -105,13 +105,22 @@ class FittedMaterial:
         unknown = sorted(set(table) - set(Material.__dataclass_fields__))
         if unknown:
             raise FittedMaterialError(f"{path}: unknown material key(s) {unknown}")
-        values = {k: float(v) for k, v in table.items() if k in COEFFICIENTS}
+        def number(where: str, v: Any) -> float:
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+                raise FittedMaterialError(f"{path}: {where} = {v!r} must be a finite number")
+            return float(v)
+
+        values = {k: number(f"[material] {k}", v) for k, v in table.items()
+                  if k in COEFFICIENTS}
+        if not values:
+            raise FittedMaterialError(f"{path}: [material] holds no coefficient: nothing to "
+                                      "predict from")
         errors, status, needs = {}, {}, {}
         for name in COEFFICIENTS:
             p = params.get(name) if isinstance(params.get(name), dict) else {}
             status[name] = p.get("status", DETERMINED if name in values else "not determined")
             if name in values and p.get("error") is not None:
-                errors[name] = float(p["error"])
+                errors[name] = number(f"[parameters.{name}] error", p["error"])
             if name not in values:
                 needs[name] = p.get("needs") or NEEDS.get(name) or _NEEDS_MORE.get(name, "")
         rho_ref = _rho_ref(params)

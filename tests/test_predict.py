@@ -188,6 +188,9 @@ def test_verdicts_name_numbers_and_missing_runs(fitted):
       "protocol.shear_rate=1234"], "no finished job"),
     (["predict", "{tmp}/runs", "--material", "{tmp}/good.toml", "--select", "nokey"],
      "expected a dotted scene key"),
+    (["predict", "{tmp}/runs", "--material", "{tmp}/word.toml"],
+     "[material] lam = 'abc' must be a finite number"),
+    (["predict", "{tmp}/runs", "--material", "{tmp}/empty.toml"], "holds no coefficient"),
 ])
 def test_bad_input_is_one_line_exit_2(tmp_path, capsys, args, needle):
     from workbench.examples import example_shear_job
@@ -195,6 +198,8 @@ def test_bad_input_is_one_line_exit_2(tmp_path, capsys, args, needle):
     example_shear_job(tmp_path / "runs", P=120.0, mu=0.4)
     (tmp_path / "bad.toml").write_text("[other]\nx = 1\n")
     (tmp_path / "junk.toml").write_text("not = [toml\n")
+    (tmp_path / "word.toml").write_text('[material]\nlam = "abc"\n')
+    (tmp_path / "empty.toml").write_text("[material]\n")
     (tmp_path / "good.toml").write_text(Material.default().to_toml())
     rc = main([a.format(tmp=tmp_path) for a in args])
     err = capsys.readouterr().err.strip()
