@@ -164,6 +164,8 @@ class FittedMaterial:
     # ---- full materials -----------------------------------------------------------------
     def _window(self, rhos: list[float], scale: dict[str, float]) -> dict[str, float]:
         rp = self.rho_p or 2500.0
+        # the gauge density too: a window without it would leave f(rho_ref) undefined
+        rhos = [*rhos, self.rho_ref] if self.rho_ref else list(rhos)
         lo, hi = min(rhos) / rp, max(rhos) / rp
         out = {}
         cp = self.values.get("rho_cp")

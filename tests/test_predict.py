@@ -310,3 +310,17 @@ def test_a_material_of_another_flow_is_refused(tmp_path):
     _same_flow(tmp_path / "material.toml", "liggghts-walls")
     with pytest.raises(Refusal, match="fitted on liggghts-walls runs"):
         _same_flow(tmp_path / "material.toml", "lammps-lees_edwards")
+
+
+def test_the_placeholder_window_holds_the_gauge_density():
+    """A density variant (rho_cp's margin halved) for a run below the gauge density keeps
+    rho_cp above rho_ref, so f(rho_ref) = 1 still holds (it put rho_cp at phi 0.6246, below
+    rho_ref at 0.6336, and the b_ref rescaling was skipped)."""
+    from gsh_model.material import B_OVER_A_PAPER
+
+    fm = FittedMaterial.from_values({"lam": 9.0, "lam1": 2.0, "Delta_c": 0.05, "R_T": 5.0,
+                                     "eta1": 0.3, "B_over_A": B_OVER_A_PAPER}, rho_p=2500.0,
+                                    rho_ref=0.6336 * 2500.0)
+    m = fm.material([0.609 * 2500.0], {"rho_cp": 0.5})
+    assert m.rho_cp > 0.6336 * 2500.0
+    assert m.f(0.6336 * 2500.0) == pytest.approx(1.0, rel=1e-12)
