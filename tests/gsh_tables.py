@@ -84,3 +84,11 @@ def tapping_table(m, run_id: str = "t", seed: int = 3) -> pd.DataFrame:
     phi = phi + np.random.default_rng(seed).normal(scale=2e-4, size=n.size)
     return pd.DataFrame({"run_id": run_id, "gamma": 2.0, "tap": n, "phi": phi,
                          "P_base": 2 * P_OVER_B0 * m.B0, "youngs_modulus": m.B0})
+
+
+class NoPlots:
+    """Stands in for ``comparisons.plots`` while a fit runs (the plots are tested in
+    tests/test_plots.py): every plot function does nothing."""
+
+    def __getattr__(self, name):
+        return lambda *args, **kwargs: None

@@ -16,6 +16,7 @@ import pytest
 from gsh_tables import (  # noqa: I001  (the tests' own helper module)
     RHO_P,
     RHO_REF,
+    NoPlots,
     cessation_table,
     steady_table,
     tapping_table,
@@ -58,17 +59,12 @@ def _tapping(m, seed=3):
     return tapping_table(m, "t", seed)
 
 
-class _NoPlots:
-    def __getattr__(self, name):
-        return lambda *args, **kwargs: None
-
-
 @pytest.fixture(scope="module")
 def fitted(tmp_path_factory):
     out = tmp_path_factory.mktemp("fits")
     tables = {"results": _steady(TRUE), "transients": _transient(TRUE),
               "cessation": _cessation(TRUE), "tapping": _tapping(TRUE)}
-    with mock.patch.object(report, "plots", _NoPlots()):   # tested in test_plots (slow)
+    with mock.patch.object(report, "plots", NoPlots()):   # tested in test_plots (slow)
         summary = report.run_fits(tables, out)
     files = write_material(summary, RHO_P, out)
     return summary, out, files
@@ -169,7 +165,7 @@ def test_fit_command_writes_the_material(tmp_path, capsys):
     path = tmp_path / "results.csv"
     _steady(TRUE).to_csv(path, index=False)
     out = tmp_path / "fits"
-    with mock.patch.object(report, "plots", _NoPlots()):
+    with mock.patch.object(report, "plots", NoPlots()):
         assert main(["fit", str(path), "--out", str(out), "--material"]) == 0
     assert "fitted material" in capsys.readouterr().out
     data = tomllib.loads((out / "material.toml").read_text())

@@ -16,6 +16,7 @@ import pytest
 from gsh_tables import (  # noqa: I001  (the tests' own helper module)
     RHO_P,
     RHO_REF,
+    NoPlots,
     cessation_table,
     steady_table,
     tapping_table,
@@ -68,17 +69,12 @@ def _held(m, tag, seed):
             "cessation": _cessation(m, f"{tag}c", 7.0, seed + 2)}
 
 
-class _NoPlots:
-    def __getattr__(self, name):
-        return lambda *args, **kwargs: None
-
-
 @pytest.fixture(scope="module")
 def fitted(tmp_path_factory):
     out = tmp_path_factory.mktemp("fits")
     tables = {"results": _steady(TRUE, FIT_POINTS), "transients": _transient(TRUE, "tr", 0.3, 1),
               "cessation": _cessation(TRUE, "c", 4.0, 2), "tapping": _tapping(TRUE)}
-    with mock.patch.object(report, "plots", _NoPlots()):   # plots: tested in test_plots
+    with mock.patch.object(report, "plots", NoPlots()):   # plots: tested in test_plots
         summary = report.run_fits(tables, out)
     write_material(summary, RHO_P, out)
     return summary, out, tables
