@@ -2,8 +2,9 @@
 
 The fake engine reads the deck: ``# value V`` (the answer is 2 V), ``prepare`` (write
 ``prep.restart`` and print the resume marker), ``run N`` (print thermo lines), ``sleep S``
-(per thermo line, so that a test can kill or interrupt it mid-run). Every launch appends a
-line to ``launches.txt`` in the job directory.
+(per thermo line, so that a test can kill or interrupt it mid-run; only on a job's first
+launch: a relaunch, the run that resumes or restarts after the kill, goes at full speed).
+Every launch appends a line to ``launches.txt`` in the job directory.
 """
 
 from __future__ import annotations
@@ -24,10 +25,11 @@ FAKE_ENGINE = """\
 import os, re, sys, time
 deck_name = sys.argv[sys.argv.index("-in") + 1]
 deck = open(deck_name).read()
+relaunch = os.path.exists("launches.txt")
 open("launches.txt", "a").write(deck_name + "\\n")
 value = float(re.search(r"^# value (\\S+)", deck, re.M).group(1))
 steps = int(re.search(r"^run (\\d+)", deck, re.M).group(1))
-pause = float((re.search(r"^sleep (\\S+)", deck, re.M) or [0, 0])[1])
+pause = 0.0 if relaunch else float((re.search(r"^sleep (\\S+)", deck, re.M) or [0, 0])[1])
 print("LIGGGHTS (Version LIGGGHTS-PUBLIC 3.8.0, compiled fake)", flush=True)
 if re.search(r"^prepare", deck, re.M):
     open("prep.restart.tmp", "w").write(f"packing {value}\\n" * 200)

@@ -173,6 +173,43 @@ class LocalPool:
 CONNECT_TIMEOUT_S = 8.0
 
 
+def _probe(address: Any) -> None:
+    """Refuse a ``tcp://host:port`` address that is no Dask scheduler, in seconds: one whose
+    host refuses the connection (nothing listens; Dask's client would retry until its
+    timeout), or one that accepts it but sends no handshake within
+    :data:`CONNECT_TIMEOUT_S` (a scheduler greets at once; Dask's client would wait for ever,
+    its ``timeout`` notwithstanding: measured with distributed 2025 on a bare listening
+    socket). A host that cannot be reached at all is left to the client's timeout."""
+    import socket
+    from urllib.parse import urlsplit
+
+    if not isinstance(address, str) or not address.startswith("tcp://"):
+        return
+    try:
+        parts = urlsplit(address)
+        host, port = parts.hostname, parts.port
+    except ValueError:
+        return  # the client says what is wrong with it
+    if not host or not port:
+        return
+    advice = "start one with 'dask scheduler' or check the address"
+    try:
+        with socket.create_connection((host, port), timeout=CONNECT_TIMEOUT_S) as conn:
+            conn.settimeout(CONNECT_TIMEOUT_S)
+            greeting = conn.recv(1)
+    except ConnectionRefusedError:
+        raise Refusal(f"--scheduler {address}: no Dask scheduler answered (connection "
+                      f"refused: nothing listens there); {advice}") from None
+    except TimeoutError:
+        greeting = None
+    except OSError:
+        return  # unreachable or unresolvable: the client's timeout gives its own line
+    if not greeting:
+        raise Refusal(f"--scheduler {address}: no Dask scheduler answered within "
+                      f"{CONNECT_TIMEOUT_S:g} s (something listens there but sent no Dask "
+                      f"handshake); {advice}")
+
+
 class DaskExecutor:
     """Jobs as Dask tasks (one task = one LIGGGHTS job; give each worker one thread per job
     slot, e.g. ``dask worker --nthreads 1`` for serial jobs)."""
@@ -189,6 +226,8 @@ class DaskExecutor:
         if cluster_file is not None:
             self._cluster = jobqueue_cluster(cluster_file)
             address = self._cluster
+        if self._cluster is None:
+            _probe(address)
         try:  # an unreachable scheduler is one line within seconds, not a raw OSError at 30 s
             self.client = Client(address, timeout=CONNECT_TIMEOUT_S)
         except (OSError, TimeoutError) as exc:
