@@ -88,6 +88,25 @@ def test_malformed_sweeps_are_refused(raw, needle):
     assert needle in str(err.value)
 
 
+def test_a_job_both_fitted_and_held_out_is_refused_before_anything_runs():
+    """A grid point of a fitted study that a held-out study repeats is one job: it was fitted
+    or held out by whichever case came first; the sweep is refused, naming both studies and
+    the case (the same scene with other studies' labels stays one job, as before)."""
+    fit = {"base": "ci-shear", "label": "fit", "grid": {"protocol.shear_rate": [25.0, 35.0]}}
+    held = {"base": "ci-shear", "label": "held", "held_out": True,
+            "set": {"protocol.shear_rate": 35.0}}
+    with pytest.raises(SweepError) as err:
+        sweep_from_mapping({"study": [fit, held]})
+    text = str(err.value)
+    assert "study.held_out" in text and "'fit' (fit[protocol.shear_rate=35.0])" in text
+    assert "held-out study 'held' (held[protocol.shear_rate=35.0])" in text
+    assert "25.0" not in text  # only the shared job is named
+    twice = {**fit, "label": "again"}   # two fitted studies sharing a job: still fine
+    assert len(sweep_from_mapping({"study": [fit, twice]}).cases) == 4
+    elsewhere = {**held, "set": {"protocol.shear_rate": 50.0}}
+    assert sum(c.held_out for c in sweep_from_mapping({"study": [fit, elsewhere]}).cases) == 1
+
+
 def test_bundled_sweeps_validate():
     assert {"ci", "demo"} <= set(list_sweeps())
     for name in list_sweeps():

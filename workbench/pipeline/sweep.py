@@ -20,7 +20,8 @@ A sweep file (TOML) holds one study at the top level, or several ``[[study]]`` t
 Keys are the dotted keys of ``workbench run --set``. A study expands to the Cartesian product
 of its grid, times each of its cases (or one empty case), times its seeds. Every expanded
 scene is validated before anything runs; all problems are reported at once, each naming the
-study, the case and the key.
+study, the case and the key. A job (one scene) that a fitted and a held-out study both
+expand is refused: it would be fitted or held out by whichever came first.
 
 >>> sw = sweep_from_mapping({"base": "ci-shear", "grid": {"protocol.shear_rate": [25, 50]},
 ...                          "seeds": [1, 2]})
@@ -39,6 +40,7 @@ from pathlib import Path
 from typing import Any
 
 from dem_inputs import get_engine
+from workbench.core.fields import MISSING
 from workbench.core.names import name_problem
 from workbench.scenes import Scene, SceneError
 from workbench.scenes.load import (
@@ -262,6 +264,38 @@ def sweep_from_mapping(raw: dict[str, Any], source: str = "sweep",
                             sweep.skipped.append(note)
                         continue
                     sweep.cases.append(Case(label, over, scene, held_out))
+    problems += held_out_conflicts(sweep.cases)
     if problems:
         raise SweepError(problems, source)
     return sweep
+
+
+def held_out_conflicts(cases: list[Case]) -> list[Problem]:
+    """One problem per job (one scene: the same scene is the same job) that a fitted and a
+    held-out study both expand, naming the studies and the cases.
+
+    >>> sw = sweep_from_mapping({"base": "ci-shear", "label": "fit"})
+    >>> again = Case("held", {}, sw.cases[0].scene, held_out=True)
+    >>> print(held_out_conflicts(sw.cases + [again])[0])  # doctest: +ELLIPSIS
+    study.held_out: the job of scene ci-shear is in the fitted study 'fit' (fit) and in the ...
+    """
+    by_scene: dict[str, list[Case]] = {}
+    for case in cases:
+        by_scene.setdefault(case.scene.digest(), []).append(case)
+    problems = []
+    for same in by_scene.values():
+        fitted = [c for c in same if not c.held_out]
+        held = [c for c in same if c.held_out]
+        if not fitted or not held:
+            continue
+
+        def named(group: list[Case]) -> str:
+            studies = ", ".join(f"'{s}'" for s in dict.fromkeys(c.study for c in group))
+            return (f"stud{'ies' if ',' in studies else 'y'} {studies} "
+                    f"({'; '.join(c.label() for c in group)})")
+
+        problems.append(Problem("study.held_out", MISSING, (
+            f"the job of scene {same[0].scene.name} is in the fitted {named(fitted)} and in "
+            f"the held-out {named(held)}: a job is fitted or held out, not both (drop it from "
+            "one of them)")))
+    return problems
