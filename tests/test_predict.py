@@ -181,7 +181,17 @@ def test_verdicts_name_numbers_and_missing_runs(fitted):
     (["predict", "{tmp}/runs", "--material", "{tmp}/bad.toml"], "not a material file"),
     (["predict", "{tmp}/runs", "--material", "{tmp}/junk.toml"], "not a TOML material"),
     (["predict", "{tmp}/runs", "--material", "{tmp}/good.toml", "--select",
-      "protocol.shear_rate=1234"], "no finished job"),
+      "protocol.shear_rate=1234"], "no finished job of {tmp}/runs matches (the finished jobs: "
+     "protocol.shear_rate has 50)"),
+    (["predict", "{tmp}/runs", "--material", "{tmp}/good.toml", "--select",
+      "protocol.shear_rat=8"], "--select protocol.shear_rat: not a scene key of the finished "
+     "jobs of {tmp}/runs (closest: protocol.shear_rate"),
+    (["predict", "{tmp}/runs", "--material", "{tmp}/good.toml", "--select",
+      "numerics.engin=lammps"], "(closest: numerics.engine"),
+    (["predict", "{tmp}/runs", "--material", "{tmp}/good.toml", "--select",
+      "protocl.shear_rate=8"], "(closest: protocol.shear_rate)"),
+    (["predict", "{tmp}/runs", "--material", "{tmp}/good.toml", "--select",
+      "nosuch.x=1"], "(the sections: contact, effects, geometry, numerics, outputs"),
     (["predict", "{tmp}/runs", "--material", "{tmp}/good.toml", "--select", "nokey"],
      "expected a dotted scene key"),
     (["predict", "{tmp}/runs", "--material", "{tmp}/word.toml"],
@@ -199,6 +209,7 @@ def test_bad_input_is_one_line_exit_2(tmp_path, capsys, args, needle):
     (tmp_path / "good.toml").write_text(Material.default().to_toml())
     rc = main([a.format(tmp=tmp_path) for a in args])
     err = capsys.readouterr().err.strip()
+    needle = needle.format(tmp=tmp_path)
     assert rc == 2 and needle in err and "\n" not in err and "Traceback" not in err, err
 
 

@@ -12,59 +12,17 @@ the verdicts and to mark the runs that were fitted, ``in_fit``). A folder holdin
 from __future__ import annotations
 
 import json
-import tomllib
 from pathlib import Path
 from typing import Any
 
 import pandas as pd
 
-from workbench.core import layout
 from workbench.core.fields import Refusal
 
 from .collect import FLOW_TABLES, gather
+from .select_jobs import parse_select, selected_jobs
 
 TABLES = ("results", "transients", "cessation", "tapping")
-
-
-def parse_select(items: list[str] | None) -> dict[str, Any]:
-    """``key=value`` strings (dotted scene keys; values as TOML, else strings).
-
-    >>> parse_select(["protocol.shear_rate=8", "numerics.engine=lammps"])
-    {'protocol.shear_rate': 8, 'numerics.engine': 'lammps'}
-    """
-    out: dict[str, Any] = {}
-    for item in items or []:
-        key, sep, text = item.partition("=")
-        if not sep or not key.strip() or "." not in key:
-            raise Refusal(f"--select {item!r}: expected a dotted scene key and a value, e.g. "
-                          "protocol.shear_rate=8")
-        try:
-            value = tomllib.loads(f"v = {text}")["v"]
-        except tomllib.TOMLDecodeError:
-            value = text
-        out[key.strip()] = value
-    return out
-
-
-def selected_jobs(runs: Path, select: dict[str, Any]) -> list[Path]:
-    """The finished job directories of ``runs`` whose scene values match ``select``."""
-    from workbench.results import open_runs
-
-    if not runs.is_dir():
-        raise Refusal(f"{runs}: no such runs directory")
-    dirs = sorted(p.parent for p in runs.glob(f"*/{layout.SUMMARY}"))
-    if not dirs:
-        raise Refusal(f"{runs}: no finished jobs (no */{layout.SUMMARY})")
-    if not select:
-        return dirs
-    found = open_runs(runs).finished.find(**{k.replace(".", "__"): v
-                                             for k, v in select.items()})
-    names = set(found.table["job"]) if len(found) else set()
-    chosen = [d for d in dirs if d.name in names]
-    if not chosen:
-        shown = ", ".join(f"{k}={v!r}" for k, v in select.items())
-        raise Refusal(f"--select {shown}: no finished job of {runs} matches")
-    return chosen
 
 
 def _flow_key(results: pd.DataFrame | None) -> pd.Series | None:
