@@ -58,14 +58,22 @@ def _cell(v: Any) -> str:
     return str(v)
 
 
+def md_cell(text: str) -> str:
+    r"""``text`` as one Markdown table cell: ``|`` escaped, line breaks as spaces.
+
+    >>> md_cell("a | b\nc")
+    'a \\| b c'
+    """
+    return " ".join(text.replace("|", "\\|").splitlines())
+
+
 def markdown(df: pd.DataFrame) -> str:
-    """The predictions table in Markdown (the reason shortened to 200 characters)."""
+    """The predictions table in Markdown (every cell whole, :func:`md_cell`)."""
     cols = ["run_id", "protocol", "in_fit", "quantity", "units", "status", "gsh", "gsh_err",
             "dem", "dem_err", "z", "z_rms", "reason"]
     lines = ["| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
     for _, r in df.iterrows():
-        cells = [_cell(r[c]) if c != "reason" else _cell(r[c])[:200] for c in cols]
-        lines.append("| " + " | ".join(c.replace("|", "/") for c in cells) + " |")
+        lines.append("| " + " | ".join(md_cell(_cell(r[c])) for c in cols) + " |")
     return "\n".join(lines) + "\n"
 
 
@@ -169,5 +177,5 @@ def write_predictions(preds: list[Prediction], verdicts: list[dict[str, str]],
     return summary
 
 
-__all__ = ["COLUMNS", "markdown", "plot_run", "prediction_table", "series_table",
+__all__ = ["COLUMNS", "markdown", "md_cell", "plot_run", "prediction_table", "series_table",
            "verdict_lines", "write_predictions"]
