@@ -18,6 +18,9 @@ gamma_dot / sqrt(2)`` from its measured bulk rate):
   integrated from the steady state at the run's rate (``protocols.cessation``);
 * tapping: not predicted (:data:`TAPPING_REASON`).
 
+A DEM value without a standard error (missing, zero) is compared without a z
+(:mod:`comparisons.predict_unscored`).
+
 ``T_k`` from ``T_g``: GSH identifies ``w_T = rho b T_g^2 / 2`` with the kinetic energy, so
 ``T_k = b(rho) T_g^2 / 3`` (:func:`gsh_model.thermo.kinetic_temperature`). The prefactor is
 the material's: in the fit's gauge ``b(rho_ref) = eta1 / (R_T rho_ref)``, and in steady shear
@@ -51,6 +54,7 @@ from .predict_eval import (
     PredictionError,
     evaluate,
 )
+from .predict_unscored import cleaned, unscored
 from .transients import _noise, _strain_scale
 
 TAPPING_REASON = (
@@ -151,6 +155,14 @@ def cessation_model(rho: float, v_s0: float, t_s: np.ndarray):
     return model
 
 
+def _evaluate(fm: FittedMaterial, rhos: list[float], model, observed: list[Observed],
+              run_id: str, protocol: str) -> list[Prediction]:
+    """:func:`~comparisons.predict_eval.evaluate`, with a DEM value that has no error compared
+    without a z (:mod:`comparisons.predict_unscored`)."""
+    preds = evaluate(fm, rhos, model, [cleaned(o) for o in observed], run_id, protocol)
+    return [unscored(p) for p in preds]
+
+
 def _rho(fm: FittedMaterial, row: pd.Series) -> float:
     rho_p = fm.rho_p or float(row["rho_p"])
     return float(row["phi"]) * rho_p
@@ -171,7 +183,7 @@ def predict_steady(fm: FittedMaterial, row: pd.Series) -> list[Prediction]:
                                np.array([row["P"]]), np.array([row["P_err"]])))
     model = steady_model(rho, v_s, float(row["P"]) if pressure else None,
                          fm.rho_p or float(row["rho_p"]))
-    return evaluate(fm, [rho], model, obs, str(row["run_id"]),
+    return _evaluate(fm, [rho], model, obs, str(row["run_id"]),
                     "steady shear at pressure" if pressure else "steady shear")
 
 
@@ -199,7 +211,7 @@ def predict_transient(fm: FittedMaterial, g: pd.DataFrame,
            Observed("sigma_s", "Pa", "|sigma*_ij|", S, np.full(len(S), eS), eps, "eps_s"),
            Observed("mu_s", "", SIGMA_S_P, mu, np.abs(mu) * np.hypot(eS / S, eP / P), eps,
                     "eps_s")]
-    return evaluate(fm, [rho], transient_model(rho, v_s, eps, float(P[0])), obs, run_id,
+    return _evaluate(fm, [rho], transient_model(rho, v_s, eps, float(P[0])), obs, run_id,
                     "start-up transient")
 
 
@@ -226,7 +238,7 @@ def predict_cessation(fm: FittedMaterial, g: pd.DataFrame,
     obs = [Observed("T_k", "m^2/s^2", "velocity variance per unit mass", tk, tk * rel, t, "t_s"),
            Observed("T_k_ratio", "", ratio_note, tk / tk_ss,
                     tk / tk_ss * math.hypot(rel, tk_ss_rel), t, "t_s")]
-    return evaluate(fm, [rho], cessation_model(rho, v_s0, t), obs, run_id, "cessation")
+    return _evaluate(fm, [rho], cessation_model(rho, v_s0, t), obs, run_id, "cessation")
 
 
 def predict_tapping(g: pd.DataFrame) -> list[Prediction]:

@@ -1,6 +1,7 @@
 """Write the predictions of held-out runs: ``predictions.csv``/``.md`` (one row per run and
 quantity: GSH value and predictive error, DEM value and error, z; a series gives its last
-point, the rms and the largest |z|; or *not predicted* and why), ``series.csv`` (every
+point, the rms and the largest |z|; or *not predicted* and why; or *no DEM error*: the GSH
+and DEM values without a z, :mod:`comparisons.predict_unscored`), ``series.csv`` (every
 point of every series), ``verdicts.md`` (one line per claim), ``predict.json`` and one plot
 per run (``plots/<run>.png``: DEM with its error band, the GSH curve with its own). All
 files are written atomically.
@@ -19,6 +20,10 @@ import pandas as pd
 from workbench.core.atomic import atomic_csv, atomic_path, atomic_write
 
 from .predict_eval import PREDICTED, Prediction
+from .predict_unscored import NO_DEM_ERROR
+
+#: the statuses with a GSH value to show beside the DEM's (with a z, or without one)
+COMPARED = (PREDICTED, NO_DEM_ERROR)
 
 #: horizontal offset of the GSH point beside the DEM point in the per-run bar plots
 OFFSET = 0.2
@@ -42,11 +47,12 @@ def series_table(preds: list[Prediction]) -> pd.DataFrame:
     bulk strain v_s t, ``t_s`` s since the walls stopped)."""
     parts = []
     for p in preds:
-        if p.is_series and p.status == PREDICTED:
+        if p.is_series and p.status in COMPARED:
+            z = p.z if p.z is not None else np.full(len(p.x), np.nan)
             parts.append(pd.DataFrame({"run_id": p.run_id, "quantity": p.quantity,
                                        "units": p.units, "x_name": p.x_name, "x": p.x,
                                        "dem": p.dem, "dem_err": p.dem_err, "gsh": p.gsh,
-                                       "gsh_err": p.gsh_err, "z": p.z}))
+                                       "gsh_err": p.gsh_err, "z": z}))
     return pd.concat(parts, ignore_index=True) if parts else pd.DataFrame()
 
 
@@ -168,8 +174,10 @@ def write_predictions(preds: list[Prediction], verdicts: list[dict[str, str]],
             if f:
                 figures.append(str(f))
     n_pred = int((table["status"] == PREDICTED).sum()) if len(table) else 0
+    n_bare = int((table["status"] == NO_DEM_ERROR).sum()) if len(table) else 0
     summary = {**(meta or {}), "n_runs": int(table["run_id"].nunique()) if len(table) else 0,
                "n_quantities": int(len(table)), "n_predicted": n_pred,
+               "n_no_dem_error": n_bare,
                "predictions": json.loads(table.to_json(orient="records")),
                "verdicts": verdicts, "verdict_lines": lines, "files": files + [
                    str(out / "predict.json")], "plots": figures}

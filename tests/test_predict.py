@@ -143,6 +143,44 @@ def test_held_back_runs_of_another_material_are_flagged(fitted):
     assert np.sqrt(np.mean(ratio.z**2)) > 5               # slower cooling
 
 
+def test_a_dem_value_without_an_error_is_compared_without_a_z(fitted, tmp_path):
+    """A held-out run whose results give T_k without an error (NaN) and P with a zero one:
+    both are compared with GSH without a z, saying so (T_k was 'predicted' with z NaN, P as
+    if the DEM were exact); mu_s, whose error is there, keeps its z; the run is left out of
+    the verdicts that weigh by P's error, and the files and plots carry the rows."""
+    from comparisons.predict_report import write_predictions
+    from comparisons.predict_unscored import NO_DEM_ERROR, scored_rows
+
+    summary, out, tables = fitted
+    fm = FittedMaterial.from_toml(out / "material.toml")
+    held = _held(TRUE, "", 10)
+    res = held["results"]
+    slow = res["run_id"] == "h-slow"
+    res.loc[slow, "T_k_err"] = np.nan
+    res.loc[slow, "P_err"] = 0.0
+    preds = predict_tables(fm, held, set(tables["results"]["run_id"]))
+    got = {(p.run_id, p.quantity): p for p in preds if not p.is_series}
+    for q in ("T_k", "P"):
+        p = got[("h-slow", q)]
+        assert p.status == NO_DEM_ERROR and p.z is None, (q, p.status, p.reason)
+        assert p.reason.startswith(f"no DEM error: the DEM gives no standard error for {q}")
+        row = p.row()
+        assert np.isfinite(row["gsh"]) and row["gsh_err"] > 0 and "z" not in row, row
+    assert got[("h-slow", "mu_s")].status == PREDICTED
+    assert got[("h-between", "T_k")].status == PREDICTED   # the other runs are untouched
+    assert list(scored_rows(res)["run_id"]) == ["h-between", "c"]
+    v = {x["claim"]: x for x in verdicts(summary, tables["results"], preds,
+                                         scored_rows(res), fm)}
+    assert "no DEM error" in v["T_k ~ T_g^2"]["verdict"]
+    written = write_predictions(preds, [], tmp_path, plots=False)
+    assert written["n_no_dem_error"] == 2
+    rows = pd.read_csv(tmp_path / "predictions.csv", dtype={"run_id": str})
+    bare = rows[rows["status"] == NO_DEM_ERROR]
+    assert sorted(bare["quantity"]) == ["P", "T_k"] and bare["z"].isna().all()
+    assert bare["gsh"].notna().all()
+    assert "| no DEM error |" in (tmp_path / "predictions.md").read_text()
+
+
 def test_verdicts_name_numbers_and_missing_runs(fitted):
     summary, out, tables = fitted
     fm = FittedMaterial.from_toml(out / "material.toml")

@@ -26,8 +26,10 @@ def cmd_predict(args: argparse.Namespace) -> int:
         if "error" in s:
             print(f"{flow}: {s['error']}")
             continue
+        bare = (f", {s['n_no_dem_error']} without a DEM error (compared without a z)"
+                if s.get("n_no_dem_error") else "")
         print(f"{flow}: {s['n_runs']} runs, {s['n_predicted']} of {s['n_quantities']} "
-              f"quantities predicted (material {s['material']})")
+              f"quantities predicted{bare} (material {s['material']})")
         for line in s["verdict_lines"]:
             print(f"  {line}")
         print(f"  wrote {', '.join(Path(f).name for f in s['files'])} and "

@@ -62,9 +62,11 @@ def print_predictions(pred: dict[str, Any], out=None) -> None:
         if "error" in s:
             print(f"\npredictions ({flow}): {s['error']}", file=out)
             continue
+        bare = (f", {s['n_no_dem_error']} without a DEM error (no z)"
+                if s.get("n_no_dem_error") else "")
         print(f"\npredictions of the held-out runs ({flow}): {s['n_runs']} runs, "
-              f"{s['n_predicted']} of {s['n_quantities']} quantities predicted; verdicts:",
-              file=out)
+              f"{s['n_predicted']} of {s['n_quantities']} quantities predicted{bare}; "
+              "verdicts:", file=out)
         for line in s["verdict_lines"]:
             print(f"  {line}", file=out)
 

@@ -107,6 +107,7 @@ def predict_tables_with(material: Path, tables: dict[str, pd.DataFrame], out: Pa
     from comparisons.claims import verdicts
     from comparisons.predict import predict_tables
     from comparisons.predict_report import write_predictions
+    from comparisons.predict_unscored import scored_rows
 
     fm = _load(material)
     if fm.rho_p is None and tables.get("results") is not None:
@@ -114,7 +115,8 @@ def predict_tables_with(material: Path, tables: dict[str, pd.DataFrame], out: Pa
     summary, train = _fit_of(material)
     fitted = set(train["run_id"].astype(str)) if train is not None else set()
     preds = predict_tables(fm, tables, fitted)
-    claims = verdicts(summary, train, preds, tables.get("results"), fm)
+    # a held-out run without the errors the verdicts weigh by is left out of them
+    claims = verdicts(summary, train, preds, scored_rows(tables.get("results")), fm)
     return write_predictions(preds, claims, out, {**(meta or {}), "material": str(material),
                                                   "fit_summary": summary is not None},
                              plots=plots)
