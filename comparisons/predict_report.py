@@ -28,8 +28,11 @@ COMPARED = (PREDICTED, NO_DEM_ERROR)
 #: horizontal offset of the GSH point beside the DEM point in the per-run bar plots
 OFFSET = 0.2
 
+#: ``material``: the file that predicted the row (tapping beside a fit of several flows: the
+#: fit's ``fits.json``, whose compaction was fitted once for all flows)
 COLUMNS = ["run_id", "protocol", "in_fit", "quantity", "units", "convention", "status", "gsh",
-           "gsh_err", "dem", "dem_err", "z", "x", "n_points", "z_rms", "z_max", "reason"]
+           "gsh_err", "dem", "dem_err", "z", "x", "n_points", "z_rms", "z_max", "reason",
+           "material"]
 
 
 def prediction_table(preds: list[Prediction]) -> pd.DataFrame:

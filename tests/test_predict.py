@@ -321,6 +321,48 @@ def test_a_flows_verdicts_read_the_compaction_fitted_once_for_all_flows(tmp_path
     assert "compaction" not in _fit_of(flow / "material.toml")[0]
 
 
+def test_tapping_runs_beside_several_flows_are_predicted_once_by_the_whole_fit(fitted,
+                                                                               tmp_path):
+    """Runs of two flows and a tapping run, from a fit folder of one material per flow: each
+    flow's runs go to its folder with its material, the tapping run (fitted once for all
+    flows) once to tapping/, its row naming the fit's fits.json as what predicted it and its
+    verdict the compaction fitted there (it went with the first flow's material, silently)."""
+    import shutil
+
+    from workbench.pipeline.predict import predict_gathered
+
+    _, out, _ = fitted
+    fit = tmp_path / "fits"
+    flows = ("lammps-lees_edwards", "liggghts-walls")
+    for flow in flows:
+        (fit / flow).mkdir(parents=True)
+        shutil.copy(out / "material.toml", fit / flow / "material.toml")
+    rows = [{"gamma": 2.0, "preferred": "gsh", "aic_inverse_log": 12.0, "aic_gsh": 3.0}]
+    (fit / "fits.json").write_text(json.dumps({"compaction": rows,
+                                               "flows": {f: {} for f in flows}}))
+    res = _steady(TRUE, [("w1", 0.6, 3.0), ("l1", 0.6, 5.0)])
+    res["engine"] = ["liggghts", "lammps"]
+    res["geometry"] = ["walls", "lees_edwards"]
+    summary = predict_gathered({"results": res, "tapping": _tapping(TRUE)}, fit,
+                               tmp_path / "pred", plots=False)
+    assert set(summary["flows"]) == {*flows, "tapping"}
+    for flow, run in zip(flows, ("l1", "w1"), strict=True):
+        got = pd.read_csv(tmp_path / "pred" / flow / "predictions.csv", dtype={"run_id": str})
+        assert set(got["run_id"]) == {run}, flow
+        assert set(got["material"]) == {str(fit / flow / "material.toml")}
+    tap = pd.read_csv(tmp_path / "pred" / "tapping" / "predictions.csv", dtype={"run_id": str})
+    assert tap["run_id"].tolist() == ["tap"] and tap["status"].tolist() == [NOT_PREDICTED]
+    assert tap["material"].tolist() == [f"{fit / 'fits.json'} (compaction, fitted once for "
+                                        "all flows)"]
+    once = summary["flows"]["tapping"]
+    assert [v["claim"] for v in once["verdicts"]] == ["compaction"]
+    assert once["verdicts"][0]["status"] == "holds" and "Gamma 2" in once["verdict_lines"][0]
+    # one flow and a tapping run: the same split (the flow's material has no compaction)
+    one = predict_gathered({"results": res.iloc[:1], "tapping": _tapping(TRUE)}, fit,
+                           tmp_path / "one", plots=False)
+    assert set(one["flows"]) == {"liggghts-walls", "tapping"}
+
+
 def test_a_quantity_led_by_a_far_placeholder_is_not_predicted(fitted):
     """With lam undetermined its placeholder (Material.default()'s, far above a fitted value)
     controls mu_s: not predicted, even where the DEM errors are so wide that no absolute move

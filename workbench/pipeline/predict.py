@@ -6,7 +6,10 @@ claims and write the report.
 A material is a ``material.toml`` written by ``workbench fit --material`` (or a sweep); the
 ``fits.json`` and ``results.csv`` beside it are the fit of the runs it came from (used for
 the verdicts and to mark the runs that were fitted, ``in_fit``). A folder holding one
-``<engine>-<geometry>/material.toml`` per flow predicts each flow's runs with its own.
+``<engine>-<geometry>/material.toml`` per flow predicts each flow's runs with its own, and
+the tapping runs (fitted once for all flows: no geometry) once, into ``tapping/``, by the
+compaction of the fit of all flows (:func:`predict_gathered`). Every row's ``material`` says
+what predicted it.
 """
 
 from __future__ import annotations
@@ -23,6 +26,8 @@ from .collect import FLOW_TABLES, gather
 from .select_jobs import parse_select, selected_jobs
 
 TABLES = ("results", "transients", "cessation", "tapping")
+#: the folder (and ``flows`` entry) of the tapping runs, predicted once for all flows
+ONCE = "tapping"
 
 
 def _flow_key(results: pd.DataFrame | None) -> pd.Series | None:
@@ -115,6 +120,8 @@ def predict_tables_with(material: Path, tables: dict[str, pd.DataFrame], out: Pa
     summary, train = _fit_of(material)
     fitted = set(train["run_id"].astype(str)) if train is not None else set()
     preds = predict_tables(fm, tables, fitted)
+    for p in preds:
+        p.info.setdefault("material", str(material))
     # a held-out run without the errors the verdicts weigh by is left out of them
     claims = verdicts(summary, train, preds, scored_rows(tables.get("results")), fm)
     return write_predictions(preds, claims, out, {**(meta or {}), "material": str(material),
@@ -122,12 +129,80 @@ def predict_tables_with(material: Path, tables: dict[str, pd.DataFrame], out: Pa
                              plots=plots)
 
 
+def predict_once(fit: Path, tables: dict[str, pd.DataFrame], out: Path, plots: bool = True,
+                 meta: dict[str, Any] | None = None) -> dict[str, Any]:
+    """The runs fitted once for all flows (tapping: no geometry) beside a fit folder ``fit``
+    of several flows, into ``out``: not predicted
+    (:data:`comparisons.predict.TAPPING_REASON`), judged by the compaction of the fit of all
+    flows (``fit/fits.json``), which every row names as its material."""
+    from comparisons.claims import compaction
+    from comparisons.predict import predict_tapping
+    from comparisons.predict_report import write_predictions
+
+    source = fit / "fits.json"
+    try:
+        summary = json.loads(source.read_text()) if source.is_file() else None
+    except (OSError, json.JSONDecodeError):
+        summary = None
+    preds = [p for _, g in tables["tapping"].groupby("run_id", sort=False)
+             for p in predict_tapping(g)] if "tapping" in tables else []
+    label = f"{source} (compaction, fitted once for all flows)"
+    for p in preds:
+        p.info.update(in_fit=False, material=label)
+    return write_predictions(preds, [compaction(summary)], out,
+                             {**(meta or {}), "material": label,
+                              "fit_summary": summary is not None}, plots=plots)
+
+
+def predict_gathered(tables: dict[str, pd.DataFrame], material: Path, out: Path,
+                     plots: bool = True, meta: dict[str, Any] | None = None
+                     ) -> dict[str, Any]:
+    """Predict checked ``tables`` from ``material`` (a file, or a fit folder) into ``out``.
+
+    One flow (engine x geometry) and one material: everything into ``out``. Runs of several
+    flows, or tapping runs beside a fit folder of one material per flow: each flow's runs
+    from its material into ``out/<flow>/``, and the tapping runs, which are fitted once for
+    all flows (no geometry), once into ``out/tapping/`` (:func:`predict_once`; every row's
+    ``material`` names what predicted it)."""
+    meta = meta or {}
+    key = _flow_key(tables.get("results"))
+    flows = sorted(set(key)) if key is not None else ["all"]
+    if material.is_file() and len(flows) > 1:
+        raise Refusal(f"the selected runs span {len(flows)} flows ({', '.join(flows)}) and "
+                      f"{material} is one material: --select numerics.engine=... and "
+                      "geometry.boundary=..., or give the fit folder (one material per flow)")
+    if material.is_file() and key is not None:
+        _same_flow(material, flows[0])
+    once = {k: v for k, v in tables.items() if k not in FLOW_TABLES}
+    per_flow = material.is_dir() and not (material / "material.toml").is_file()
+    if len(flows) == 1 and not (once and per_flow):
+        mats = _materials(material, flows)
+        return {**predict_tables_with(mats[flows[0]], tables, out, plots,
+                                      {**meta, "flow": flows[0]}), "flows": None}
+    summary: dict[str, Any] = {**meta, "flows": {}}
+    flowed = {k: v for k, v in tables.items() if k in FLOW_TABLES}
+    mats = _materials(material, flows) if flowed else {}
+    for flow in flows if flowed else []:
+        if flow not in mats:
+            summary["flows"][flow] = {"error": f"no material for the flow {flow}"}
+            continue
+        ids = set(tables["results"].loc[key == flow, "run_id"]) if key is not None else None
+        sub = {k: v[v["run_id"].isin(ids)] if ids is not None else v
+               for k, v in flowed.items()}
+        summary["flows"][flow] = predict_tables_with(mats[flow], sub, out / flow, plots,
+                                                     {**meta, "flow": flow})
+    if once:
+        summary["flows"][ONCE] = predict_once(material, once, out / ONCE, plots,
+                                              {**meta, "flow": "all flows"})
+    return summary
+
+
 def predict_runs(runs: str | Path, material: str | Path, out: str | Path = "predict",
                  select: dict[str, Any] | None = None, plots: bool = True,
                  job_dirs: list[Path] | None = None) -> dict[str, Any]:
     """Predict the finished jobs of ``runs`` (or ``job_dirs``) matching ``select`` from
-    ``material`` into ``out`` (per flow in ``out/<flow>/`` when the runs span several).
-    Bad input raises :class:`~workbench.core.fields.Refusal`."""
+    ``material`` into ``out`` (per flow in ``out/<flow>/`` when the runs span several:
+    :func:`predict_gathered`). Bad input raises :class:`~workbench.core.fields.Refusal`."""
     from comparisons.columns import TableError, check
 
     runs, material, out = Path(runs), Path(material), Path(out)
@@ -147,31 +222,9 @@ def predict_runs(runs: str | Path, material: str | Path, out: str | Path = "pred
         raise Refusal(str(exc)) from None
     for v in tables.values():
         v["run_id"] = v["run_id"].astype(str)
-    key = _flow_key(tables.get("results"))
-    flows = sorted(set(key)) if key is not None else ["all"]
-    mats = _materials(material, flows)
-    if material.is_file() and len(flows) > 1:
-        raise Refusal(f"the selected runs span {len(flows)} flows ({', '.join(flows)}) and "
-                      f"{material} is one material: --select numerics.engine=... and "
-                      "geometry.boundary=..., or give the fit folder (one material per flow)")
-    if material.is_file() and key is not None:
-        _same_flow(material, flows[0])
-    meta = {"runs": str(runs), "select": select or {}}
-    if len(flows) == 1:
-        return {**predict_tables_with(mats[flows[0]], tables, out, plots,
-                                      {**meta, "flow": flows[0]}), "flows": None}
-    summary: dict[str, Any] = {**meta, "flows": {}}
-    for flow in flows:
-        if flow not in mats:
-            summary["flows"][flow] = {"error": f"no material for the flow {flow}"}
-            continue
-        ids = set(tables["results"].loc[key == flow, "run_id"])
-        # the tables of one flow; those without one (tapping: no geometry) go with the first
-        sub = {k: v[v["run_id"].isin(ids)] if k in FLOW_TABLES else v
-               for k, v in tables.items() if k in FLOW_TABLES or flow == flows[0]}
-        summary["flows"][flow] = predict_tables_with(mats[flow], sub, out / flow, plots,
-                                                     {**meta, "flow": flow})
-    return summary
+    return predict_gathered(tables, material, out, plots,
+                            {"runs": str(runs), "select": select or {}})
 
 
-__all__ = ["parse_select", "predict_runs", "predict_tables_with", "selected_jobs"]
+__all__ = ["ONCE", "parse_select", "predict_gathered", "predict_once", "predict_runs",
+           "predict_tables_with", "selected_jobs"]
