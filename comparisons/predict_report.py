@@ -3,8 +3,9 @@ quantity: GSH value and predictive error, DEM value and error, z; a series gives
 point, the rms and the largest |z|; or *not predicted* and why; or *no DEM error*: the GSH
 and DEM values without a z, :mod:`comparisons.predict_unscored`), ``series.csv`` (every
 point of every series), ``verdicts.md`` (one line per claim), ``predict.json`` and one plot
-per run (``plots/<run>.png``: DEM with its error band, the GSH curve with its own). All
-files are written atomically.
+per run (``plots/<run>.png``, :mod:`comparisons.predict_plots`: each series, DEM with its
+error band and GSH with its own, and the scalar quantities as value / DEM value). All files
+are written atomically.
 """
 
 from __future__ import annotations
@@ -17,16 +18,14 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from workbench.core.atomic import atomic_csv, atomic_path, atomic_write
+from workbench.core.atomic import atomic_csv, atomic_write
 
 from .predict_eval import PREDICTED, Prediction
+from .predict_plots import plot_run
 from .predict_unscored import NO_DEM_ERROR
 
 #: the statuses with a GSH value to show beside the DEM's (with a z, or without one)
 COMPARED = (PREDICTED, NO_DEM_ERROR)
-
-#: horizontal offset of the GSH point beside the DEM point in the per-run bar plots
-OFFSET = 0.2
 
 #: ``material``: the file that predicted the row (tapping beside a fit of several flows: the
 #: fit's ``fits.json``, whose compaction was fitted once for all flows)
@@ -90,64 +89,6 @@ def verdict_lines(verdicts: list[dict[str, str]]) -> list[str]:
     """One line per claim: ``claim: STATUS -- verdict [missing: ...]``."""
     return [f"{v['claim']}: {v['status'].upper()} -- {v['verdict']}"
             + (f" [missing: {v['missing']}]" if v.get("missing") else "") for v in verdicts]
-
-
-def plot_run(run_id: str, preds: list[Prediction], path: Path) -> Path | None:
-    """One figure for one run: each series quantity against its abscissa (DEM with a band of
-    one standard error, GSH with its own), or the scalar quantities as GSH/DEM ratios."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    series = [p for p in preds if p.is_series and p.status == PREDICTED]
-    scalars = [p for p in preds if not p.is_series and p.dem is not None]
-    panels = series or scalars
-    if not panels:
-        return None
-    n = len(series) if series else 1
-    fig, axes = plt.subplots(1, n, figsize=(4.2 * n, 3.4), squeeze=False,
-                             layout="constrained")
-    if series:
-        for ax, p in zip(axes[0], series, strict=True):
-            ax.fill_between(p.x, p.dem - p.dem_err, p.dem + p.dem_err, color="C0", alpha=0.3,
-                            lw=0, label="DEM $\\pm 1\\sigma$")
-            ax.plot(p.x, p.dem, color="C0", lw=1)
-            ax.fill_between(p.x, p.gsh - p.gsh_err, p.gsh + p.gsh_err, color="C1", alpha=0.3,
-                            lw=0)
-            ax.plot(p.x, p.gsh, color="C1", lw=1.5, label="GSH $\\pm 1\\sigma$")
-            if p.x_name == "t_s" and np.all(p.dem > 0):
-                ax.set_xscale("symlog", linthresh=max(float(np.min(p.x[p.x > 0])), 1e-9)
-                              if np.any(p.x > 0) else 1e-9)
-                ax.set_yscale("log")
-            ax.set_xlabel({"t_s": "t (s)", "eps_s": "$\\epsilon_s = v_s t$"}.get(p.x_name,
-                                                                                p.x_name))
-            ax.set_ylabel(f"{p.quantity} ({p.units})" if p.units else p.quantity)
-            ax.set_title(f"{p.protocol}", fontsize=9)
-        axes[0][0].legend(fontsize=8)
-    else:
-        ax = axes[0][0]
-        gsh_labelled = False
-        for i, p in enumerate(scalars):
-            d, e = float(p.dem[0]), float(p.dem_err[0])
-            ax.errorbar([i], [1.0], yerr=[e / abs(d)], fmt="o", mfc="none", color="C0",
-                        capsize=3, label="DEM" if i == 0 else None)
-            if p.status == PREDICTED:
-                ax.errorbar([i + OFFSET], [float(p.gsh[0]) / d],
-                            yerr=[float(p.gsh_err[0]) / abs(d)], fmt="s", mfc="none",
-                            color="C1", capsize=3, label=None if gsh_labelled else "GSH")
-                gsh_labelled = True
-            else:
-                ax.annotate("not predicted", (i, 1.0), rotation=90, fontsize=7,
-                            xytext=(4, 4), textcoords="offset points")
-        ax.set_xticks(range(len(scalars)), [p.quantity for p in scalars])
-        ax.set_ylabel("value / DEM value")
-        ax.set_title(f"run {run_id}: {scalars[0].protocol}", fontsize=9)
-        ax.legend(fontsize=8)
-    with atomic_path(path) as tmp:
-        fig.savefig(tmp, dpi=110, format="png")
-    plt.close(fig)
-    return path
 
 
 def write_predictions(preds: list[Prediction], verdicts: list[dict[str, str]],

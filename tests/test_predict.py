@@ -131,6 +131,29 @@ def test_held_back_runs_of_the_same_material_are_predicted_within_errors(fitted)
     assert not any(p.info["in_fit"] for p in preds)
 
 
+def test_the_held_back_runs_plots_show_every_quantity_with_their_text_inside(fitted):
+    """The figures of the held-back runs (a start-up and a cessation, each with its steady
+    window's scalars, and a steady run): one panel per series and one of the scalars, nothing
+    outside the figure and no tick labels overlapping (comparisons.plotstyle.layout_problems,
+    as tests/test_plots.py checks the fit figures)."""
+    from comparisons.plotstyle import layout_problems, pyplot
+    from comparisons.predict_plots import run_figure
+
+    _, out, _ = fitted
+    fm = FittedMaterial.from_toml(out / "material.toml")
+    preds = predict_tables(fm, _held(TRUE, "", 10))
+    panels = {"h-slow": 4, "c": 3, "h-between": 1}
+    for run_id, n in panels.items():
+        fig = run_figure(run_id, [p for p in preds if p.run_id == run_id])
+        assert len(fig.axes) == n, run_id
+        assert layout_problems(fig) == [], run_id
+        series = [p for p in preds if p.run_id == run_id and p.is_series]
+        for ax, p in zip(fig.axes, series, strict=False):   # a quick rise is not clipped
+            lo, hi = ax.get_ylim()
+            assert lo <= np.min(p.gsh) and hi >= np.max(p.gsh), (run_id, p.quantity)
+        pyplot().close(fig)
+
+
 def test_held_back_runs_of_another_material_are_flagged(fitted):
     """Negative control: the same protocols run by a material with half R_T and 1.5 lam."""
     _, out, _ = fitted
