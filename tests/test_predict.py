@@ -316,6 +316,8 @@ def test_a_real_sweep_goes_through_fit_material_and_predict(tmp_path, capsys):
         assert ".tmp" not in written and str(report_dir) in written, name
     rows = pd.read_csv(report_dir / "predict" / "predictions.csv", dtype={"run_id": str})
     assert set(rows["run_id"]) - set(fitted["run_id"]) == set(rows["run_id"])
+    # each row names the material that predicted it, where the report ends up
+    assert set(rows["material"]) == {str(report_dir / "fits" / "material.toml")}
     assert not rows["in_fit"].any()
     # every row is a number with its z or says why it is not predicted
     for _, r in rows.iterrows():

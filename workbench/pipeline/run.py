@@ -19,7 +19,7 @@ from typing import Any
 
 from tqdm import tqdm
 
-from workbench.core.atomic import atomic_dir, atomic_write, atomic_write_json
+from workbench.core.atomic import atomic_csv, atomic_dir, atomic_write, atomic_write_json
 from workbench.core.names import safe_child
 from workbench.kinds import all_kinds
 from workbench.runner import plan_job
@@ -196,6 +196,8 @@ def _run_planned(sweep: Sweep, runs: Path, out: Path, jobs, np, scheduler, clust
                 if path.exists():
                     atomic_write(path, json.dumps(_retarget(data, str(tmp), str(out)), indent=2,
                                                   default=float) + "\n")
+            for path in (tmp / "predict").glob("**/predictions.csv"):
+                _retarget_column(path, "material", str(tmp), str(out))
             if predictions is not None:
                 predictions = _retarget(predictions, str(tmp), str(out))
         failures = [{"path": r["path"], "error": r.get("error"),
@@ -217,6 +219,17 @@ def _run_planned(sweep: Sweep, runs: Path, out: Path, jobs, np, scheduler, clust
         summary = _retarget(summary, str(tmp), str(out))
         atomic_write_json(tmp / "sweep.json", summary)
     return summary
+
+
+def _retarget_column(path: Path, column: str, old: str, new: str) -> None:
+    """Rewrite the CSV table ``path`` with every value of ``column`` starting with ``old``
+    moved under ``new`` (:func:`_retarget`)."""
+    import pandas as pd
+
+    table = pd.read_csv(path, dtype={"run_id": str})
+    if column in table:
+        table[column] = [_retarget(v, old, new) for v in table[column]]
+        atomic_csv(table, path)
 
 
 def _predict_held(runs: Path, held_dirs: list[Path], tmp: Path) -> dict[str, Any]:
