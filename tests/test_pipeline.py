@@ -88,7 +88,7 @@ def test_malformed_sweeps_are_refused(raw, needle):
     assert needle in str(err.value)
 
 
-def test_a_job_both_fitted_and_held_out_is_refused_before_anything_runs():
+def test_a_job_both_fitted_and_held_out_is_refused_before_anything_runs(tmp_path):
     """A grid point of a fitted study that a held-out study repeats is one job: it was fitted
     or held out by whichever case came first; the sweep is refused, naming both studies and
     the case (the same scene with other studies' labels stays one job, as before)."""
@@ -105,6 +105,14 @@ def test_a_job_both_fitted_and_held_out_is_refused_before_anything_runs():
     assert len(sweep_from_mapping({"study": [fit, twice]}).cases) == 4
     elsewhere = {**held, "set": {"protocol.shear_rate": 50.0}}
     assert sum(c.held_out for c in sweep_from_mapping({"study": [fit, elsewhere]}).cases) == 1
+    # a sweep put together in code is refused by run_sweep, before it plans or runs a job
+    from dataclasses import replace
+
+    sw = sweep_from_mapping({"study": [fit]})
+    sw.cases.append(replace(sw.cases[1], study="held", held_out=True))
+    with pytest.raises(SweepError, match="held-out study 'held'"):
+        run_sweep(sw, runs=tmp_path / "runs", progress=False)
+    assert not (tmp_path / "runs").exists()
 
 
 def test_bundled_sweeps_validate():

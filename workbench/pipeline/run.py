@@ -27,7 +27,7 @@ from workbench.runner.job import cached_summary
 
 from .collect import FLOW_TABLES, collect
 from .executors import make_executor
-from .sweep import Sweep
+from .sweep import Sweep, SweepError, held_out_conflicts
 from .worker import execute_job
 
 
@@ -92,8 +92,13 @@ def run_sweep(sweep: Sweep, runs: str | Path = "runs", jobs: int | None = None, 
     The report folder is written as a whole (:func:`workbench.core.atomic.atomic_dir`): two
     sweeps of the same runs directory at once each leave a complete report. Ctrl-C starts no
     new job, lets the executor interrupt the running ones and raises
-    :class:`SweepInterrupted`.
+    :class:`SweepInterrupted`. A job both fitted and held out (a sweep built without
+    :func:`~workbench.pipeline.sweep.sweep_from_mapping`, which refuses it) raises
+    :class:`~workbench.pipeline.sweep.SweepError` before anything runs.
     """
+    conflicts = held_out_conflicts(sweep.cases)
+    if conflicts:
+        raise SweepError(conflicts, sweep.source)
     t_start = time.time()
     runs = Path(runs).resolve()
     runs.mkdir(parents=True, exist_ok=True)
