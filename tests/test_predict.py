@@ -131,6 +131,29 @@ def test_held_back_runs_of_the_same_material_are_predicted_within_errors(fitted)
     assert not any(p.info["in_fit"] for p in preds)
 
 
+def test_the_held_back_runs_plots_show_every_quantity_with_their_text_inside(fitted):
+    """The figures of the held-back runs (a start-up and a cessation, each with its steady
+    window's scalars, and a steady run): one panel per series and one of the scalars, nothing
+    outside the figure and no tick labels overlapping (comparisons.plotstyle.layout_problems,
+    as tests/test_plots.py checks the fit figures)."""
+    from comparisons.plotstyle import layout_problems, pyplot
+    from comparisons.predict_plots import run_figure
+
+    _, out, _ = fitted
+    fm = FittedMaterial.from_toml(out / "material.toml")
+    preds = predict_tables(fm, _held(TRUE, "", 10))
+    panels = {"h-slow": 4, "c": 3, "h-between": 1}
+    for run_id, n in panels.items():
+        fig = run_figure(run_id, [p for p in preds if p.run_id == run_id])
+        assert len(fig.axes) == n, run_id
+        assert layout_problems(fig) == [], run_id
+        series = [p for p in preds if p.run_id == run_id and p.is_series]
+        for ax, p in zip(fig.axes, series, strict=False):   # a quick rise is not clipped
+            lo, hi = ax.get_ylim()
+            assert lo <= np.min(p.gsh) and hi >= np.max(p.gsh), (run_id, p.quantity)
+        pyplot().close(fig)
+
+
 def test_held_back_runs_of_another_material_are_flagged(fitted):
     """Negative control: the same protocols run by a material with half R_T and 1.5 lam."""
     _, out, _ = fitted
@@ -141,6 +164,44 @@ def test_held_back_runs_of_another_material_are_flagged(fitted):
     assert abs(got[("xh-slow", "mu_s", False)].z[0]) > 5  # mu1 from u_c / Delta_c
     ratio = got[("xc", "T_k_ratio", True)]
     assert np.sqrt(np.mean(ratio.z**2)) > 5               # slower cooling
+
+
+def test_a_dem_value_without_an_error_is_compared_without_a_z(fitted, tmp_path):
+    """A held-out run whose results give T_k without an error (NaN) and P with a zero one:
+    both are compared with GSH without a z, saying so (T_k was 'predicted' with z NaN, P as
+    if the DEM were exact); mu_s, whose error is there, keeps its z; the run is left out of
+    the verdicts that weigh by P's error, and the files and plots carry the rows."""
+    from comparisons.predict_report import write_predictions
+    from comparisons.predict_unscored import NO_DEM_ERROR, scored_rows
+
+    summary, out, tables = fitted
+    fm = FittedMaterial.from_toml(out / "material.toml")
+    held = _held(TRUE, "", 10)
+    res = held["results"]
+    slow = res["run_id"] == "h-slow"
+    res.loc[slow, "T_k_err"] = np.nan
+    res.loc[slow, "P_err"] = 0.0
+    preds = predict_tables(fm, held, set(tables["results"]["run_id"]))
+    got = {(p.run_id, p.quantity): p for p in preds if not p.is_series}
+    for q in ("T_k", "P"):
+        p = got[("h-slow", q)]
+        assert p.status == NO_DEM_ERROR and p.z is None, (q, p.status, p.reason)
+        assert p.reason.startswith(f"no DEM error: the DEM gives no standard error for {q}")
+        row = p.row()
+        assert np.isfinite(row["gsh"]) and row["gsh_err"] > 0 and "z" not in row, row
+    assert got[("h-slow", "mu_s")].status == PREDICTED
+    assert got[("h-between", "T_k")].status == PREDICTED   # the other runs are untouched
+    assert list(scored_rows(res)["run_id"]) == ["h-between", "c"]
+    v = {x["claim"]: x for x in verdicts(summary, tables["results"], preds,
+                                         scored_rows(res), fm)}
+    assert "no DEM error" in v["T_k ~ T_g^2"]["verdict"]
+    written = write_predictions(preds, [], tmp_path, plots=False)
+    assert written["n_no_dem_error"] == 2
+    rows = pd.read_csv(tmp_path / "predictions.csv", dtype={"run_id": str})
+    bare = rows[rows["status"] == NO_DEM_ERROR]
+    assert sorted(bare["quantity"]) == ["P", "T_k"] and bare["z"].isna().all()
+    assert bare["gsh"].notna().all()
+    assert "| no DEM error |" in (tmp_path / "predictions.md").read_text()
 
 
 def test_verdicts_name_numbers_and_missing_runs(fitted):
@@ -181,7 +242,17 @@ def test_verdicts_name_numbers_and_missing_runs(fitted):
     (["predict", "{tmp}/runs", "--material", "{tmp}/bad.toml"], "not a material file"),
     (["predict", "{tmp}/runs", "--material", "{tmp}/junk.toml"], "not a TOML material"),
     (["predict", "{tmp}/runs", "--material", "{tmp}/good.toml", "--select",
-      "protocol.shear_rate=1234"], "no finished job"),
+      "protocol.shear_rate=1234"], "no finished job of {tmp}/runs matches (the finished jobs: "
+     "protocol.shear_rate has 50)"),
+    (["predict", "{tmp}/runs", "--material", "{tmp}/good.toml", "--select",
+      "protocol.shear_rat=8"], "--select protocol.shear_rat: not a scene key of the finished "
+     "jobs of {tmp}/runs (closest: protocol.shear_rate"),
+    (["predict", "{tmp}/runs", "--material", "{tmp}/good.toml", "--select",
+      "numerics.engin=lammps"], "(closest: numerics.engine"),
+    (["predict", "{tmp}/runs", "--material", "{tmp}/good.toml", "--select",
+      "protocl.shear_rate=8"], "(closest: protocol.shear_rate)"),
+    (["predict", "{tmp}/runs", "--material", "{tmp}/good.toml", "--select",
+      "nosuch.x=1"], "(the sections: contact, effects, geometry, numerics, outputs"),
     (["predict", "{tmp}/runs", "--material", "{tmp}/good.toml", "--select", "nokey"],
      "expected a dotted scene key"),
     (["predict", "{tmp}/runs", "--material", "{tmp}/word.toml"],
@@ -199,6 +270,7 @@ def test_bad_input_is_one_line_exit_2(tmp_path, capsys, args, needle):
     (tmp_path / "good.toml").write_text(Material.default().to_toml())
     rc = main([a.format(tmp=tmp_path) for a in args])
     err = capsys.readouterr().err.strip()
+    needle = needle.format(tmp=tmp_path)
     assert rc == 2 and needle in err and "\n" not in err and "Traceback" not in err, err
 
 
@@ -244,6 +316,8 @@ def test_a_real_sweep_goes_through_fit_material_and_predict(tmp_path, capsys):
         assert ".tmp" not in written and str(report_dir) in written, name
     rows = pd.read_csv(report_dir / "predict" / "predictions.csv", dtype={"run_id": str})
     assert set(rows["run_id"]) - set(fitted["run_id"]) == set(rows["run_id"])
+    # each row names the material that predicted it, where the report ends up
+    assert set(rows["material"]) == {str(report_dir / "fits" / "material.toml")}
     assert not rows["in_fit"].any()
     # every row is a number with its z or says why it is not predicted
     for _, r in rows.iterrows():
@@ -270,6 +344,48 @@ def test_a_flows_verdicts_read_the_compaction_fitted_once_for_all_flows(tmp_path
     # a material outside a fit of several flows does not borrow a neighbour's sections
     (tmp_path / "fits" / "fits.json").write_text(json.dumps({"compaction": rows}))
     assert "compaction" not in _fit_of(flow / "material.toml")[0]
+
+
+def test_tapping_runs_beside_several_flows_are_predicted_once_by_the_whole_fit(fitted,
+                                                                               tmp_path):
+    """Runs of two flows and a tapping run, from a fit folder of one material per flow: each
+    flow's runs go to its folder with its material, the tapping run (fitted once for all
+    flows) once to tapping/, its row naming the fit's fits.json as what predicted it and its
+    verdict the compaction fitted there (it went with the first flow's material, silently)."""
+    import shutil
+
+    from workbench.pipeline.predict import predict_gathered
+
+    _, out, _ = fitted
+    fit = tmp_path / "fits"
+    flows = ("lammps-lees_edwards", "liggghts-walls")
+    for flow in flows:
+        (fit / flow).mkdir(parents=True)
+        shutil.copy(out / "material.toml", fit / flow / "material.toml")
+    rows = [{"gamma": 2.0, "preferred": "gsh", "aic_inverse_log": 12.0, "aic_gsh": 3.0}]
+    (fit / "fits.json").write_text(json.dumps({"compaction": rows,
+                                               "flows": {f: {} for f in flows}}))
+    res = _steady(TRUE, [("w1", 0.6, 3.0), ("l1", 0.6, 5.0)])
+    res["engine"] = ["liggghts", "lammps"]
+    res["geometry"] = ["walls", "lees_edwards"]
+    summary = predict_gathered({"results": res, "tapping": _tapping(TRUE)}, fit,
+                               tmp_path / "pred", plots=False)
+    assert set(summary["flows"]) == {*flows, "tapping"}
+    for flow, run in zip(flows, ("l1", "w1"), strict=True):
+        got = pd.read_csv(tmp_path / "pred" / flow / "predictions.csv", dtype={"run_id": str})
+        assert set(got["run_id"]) == {run}, flow
+        assert set(got["material"]) == {str(fit / flow / "material.toml")}
+    tap = pd.read_csv(tmp_path / "pred" / "tapping" / "predictions.csv", dtype={"run_id": str})
+    assert tap["run_id"].tolist() == ["tap"] and tap["status"].tolist() == [NOT_PREDICTED]
+    assert tap["material"].tolist() == [f"{fit / 'fits.json'} (compaction, fitted once for "
+                                        "all flows)"]
+    once = summary["flows"]["tapping"]
+    assert [v["claim"] for v in once["verdicts"]] == ["compaction"]
+    assert once["verdicts"][0]["status"] == "holds" and "Gamma 2" in once["verdict_lines"][0]
+    # one flow and a tapping run: the same split (the flow's material has no compaction)
+    one = predict_gathered({"results": res.iloc[:1], "tapping": _tapping(TRUE)}, fit,
+                           tmp_path / "one", plots=False)
+    assert set(one["flows"]) == {"liggghts-walls", "tapping"}
 
 
 def test_a_quantity_led_by_a_far_placeholder_is_not_predicted(fitted):

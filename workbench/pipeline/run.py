@@ -19,7 +19,7 @@ from typing import Any
 
 from tqdm import tqdm
 
-from workbench.core.atomic import atomic_dir, atomic_write, atomic_write_json
+from workbench.core.atomic import atomic_csv, atomic_dir, atomic_write, atomic_write_json
 from workbench.core.names import safe_child
 from workbench.kinds import all_kinds
 from workbench.runner import plan_job
@@ -27,7 +27,7 @@ from workbench.runner.job import cached_summary
 
 from .collect import FLOW_TABLES, collect
 from .executors import make_executor
-from .sweep import Sweep
+from .sweep import Sweep, SweepError, held_out_conflicts
 from .worker import execute_job
 
 
@@ -92,8 +92,13 @@ def run_sweep(sweep: Sweep, runs: str | Path = "runs", jobs: int | None = None, 
     The report folder is written as a whole (:func:`workbench.core.atomic.atomic_dir`): two
     sweeps of the same runs directory at once each leave a complete report. Ctrl-C starts no
     new job, lets the executor interrupt the running ones and raises
-    :class:`SweepInterrupted`.
+    :class:`SweepInterrupted`. A job both fitted and held out (a sweep built without
+    :func:`~workbench.pipeline.sweep.sweep_from_mapping`, which refuses it) raises
+    :class:`~workbench.pipeline.sweep.SweepError` before anything runs.
     """
+    conflicts = held_out_conflicts(sweep.cases)
+    if conflicts:
+        raise SweepError(conflicts, sweep.source)
     t_start = time.time()
     runs = Path(runs).resolve()
     runs.mkdir(parents=True, exist_ok=True)
@@ -196,6 +201,8 @@ def _run_planned(sweep: Sweep, runs: Path, out: Path, jobs, np, scheduler, clust
                 if path.exists():
                     atomic_write(path, json.dumps(_retarget(data, str(tmp), str(out)), indent=2,
                                                   default=float) + "\n")
+            for path in (tmp / "predict").glob("**/predictions.csv"):
+                _retarget_column(path, "material", str(tmp), str(out))
             if predictions is not None:
                 predictions = _retarget(predictions, str(tmp), str(out))
         failures = [{"path": r["path"], "error": r.get("error"),
@@ -217,6 +224,17 @@ def _run_planned(sweep: Sweep, runs: Path, out: Path, jobs, np, scheduler, clust
         summary = _retarget(summary, str(tmp), str(out))
         atomic_write_json(tmp / "sweep.json", summary)
     return summary
+
+
+def _retarget_column(path: Path, column: str, old: str, new: str) -> None:
+    """Rewrite the CSV table ``path`` with every value of ``column`` starting with ``old``
+    moved under ``new`` (:func:`_retarget`)."""
+    import pandas as pd
+
+    table = pd.read_csv(path, dtype={"run_id": str})
+    if column in table:
+        table[column] = [_retarget(v, old, new) for v in table[column]]
+        atomic_csv(table, path)
 
 
 def _predict_held(runs: Path, held_dirs: list[Path], tmp: Path) -> dict[str, Any]:
