@@ -1,7 +1,12 @@
 """'DEM' tables made by gsh_model from a known material, with noise and the columns
 comparisons/columns.py requires (the synthetic truth of tests/test_material_fit.py and
 tests/test_predict.py). SI units; ``v`` is ``v_s = |v*_ij|`` (1/s), ``gamma_dot = sqrt(2) v``
-in simple shear."""
+in simple shear.
+
+Every run is at ``RHO_REF`` unless its table is given another packing fraction (``phi`` of
+:func:`transient_table` and :func:`cessation_table`; :func:`steady_table` takes one per
+point), so that a test can place the transients, the cessation and the eq.-27 runs at
+different densities."""
 
 from __future__ import annotations
 
@@ -14,6 +19,7 @@ from gsh_model import critical_state, protocols, simulate_homogeneous
 
 RHO_P = 2500.0
 RHO_REF = 1500.0   # phi 0.6: the transients' and the cessation's density (the fit's gauge)
+PHI_REF = RHO_REF / RHO_P
 P_OVER_B0 = 1e-6
 
 
@@ -44,16 +50,18 @@ def steady_table(m, points, rel: float = 0.003, seed: int = 0) -> pd.DataFrame:
 
 
 def transient_table(m, run_id: str = "tr", d0_ratio: float = 0.3, noise: float = 0.01,
-                    seed: int = 1) -> pd.DataFrame:
-    """Shear from rest at v_s = 1/s and RHO_REF, Delta starting at ``d0_ratio`` Delta_c, P and
-    sigma_s with noise ``noise`` of their final values."""
-    cs = critical_state(m, RHO_REF)
+                    seed: int = 1, phi: float = PHI_REF) -> pd.DataFrame:
+    """Shear from rest at v_s = 1/s and packing fraction ``phi`` (RHO_REF unless given), Delta
+    starting at ``d0_ratio`` Delta_c, P and sigma_s with noise ``noise`` of their final
+    values."""
+    rho = RHO_P * phi
+    cs = critical_state(m, rho)
     t_end = 8 / (m.lam1 * cs.f)
     res = simulate_homogeneous(m, protocols.shear_rate(1.0), t_end,
                                {"T_g": cs.f, "u_s": 0.0, "Delta": d0_ratio * cs.Delta_c,
-                                "rho": RHO_REF}, rtol=1e-10, t_eval=np.linspace(0, t_end, 120))
+                                "rho": rho}, rtol=1e-10, t_eval=np.linspace(0, t_end, 120))
     rng = np.random.default_rng(seed)
-    return pd.DataFrame({"run_id": run_id, "phi": RHO_REF / RHO_P,
+    return pd.DataFrame({"run_id": run_id, "phi": phi,
                          "shear_rate_measured": np.sqrt(2), "strain": np.sqrt(2) * res.t,
                          "P": res.P + noise * res.P[-1] * rng.normal(size=res.t.size),
                          "sigma_s": res.sigma_s
@@ -61,17 +69,19 @@ def transient_table(m, run_id: str = "tr", d0_ratio: float = 0.3, noise: float =
                          "youngs_modulus": m.B0})
 
 
-def cessation_table(m, run_id: str = "c", v_s0: float = 4.0, seed: int = 2) -> pd.DataFrame:
-    """The walls stop at steady shear at ``v_s0`` (RHO_REF): gsh_model integrates the
-    cessation; T_k with 2 % log-normal noise."""
-    cs = critical_state(m, RHO_REF)
+def cessation_table(m, run_id: str = "c", v_s0: float = 4.0, seed: int = 2,
+                    phi: float = PHI_REF) -> pd.DataFrame:
+    """The walls stop at steady shear at ``v_s0`` (packing fraction ``phi``, RHO_REF unless
+    given): gsh_model integrates the cessation; T_k with 2 % log-normal noise."""
+    rho = RHO_P * phi
+    cs = critical_state(m, rho)
     t = np.r_[0.0, np.geomspace(1e-3, 30.0, 60)] / (m.R_T * cs.f * v_s0)
     res = simulate_homogeneous(m, protocols.cessation(), float(t[-1]),
                                {"T_g": cs.f * v_s0, "u_s": cs.u_c, "Delta": cs.Delta_c,
-                                "rho": RHO_REF}, rtol=1e-10, t_eval=t)
-    tk = gsh_model.thermo.kinetic_temperature(m.b(RHO_REF), res.T_g)
+                                "rho": rho}, rtol=1e-10, t_eval=t)
+    tk = gsh_model.thermo.kinetic_temperature(m.b(rho), res.T_g)
     rng = np.random.default_rng(seed)
-    return pd.DataFrame({"run_id": run_id, "phi": RHO_REF / RHO_P,
+    return pd.DataFrame({"run_id": run_id, "phi": phi,
                          "shear_rate_measured": np.sqrt(2) * v_s0, "t_s": res.t,
                          "T_k": tk * np.exp(0.02 * rng.normal(size=t.size))})
 
