@@ -13,7 +13,8 @@ BIC; failed fits keep their row with the error):
 * ``cooling``: the cessation exponent m per run (GSH / Haff: 2);
 * ``kinetic_pressure``: ``P / P_KT`` per run;
 * ``compaction``: inverse-log and GSH compaction per Gamma;
-* ``transients``: eq. 3b-6 per quasi-static run (lambda f, lambda1 f, Delta_c, u_c).
+* ``transients``: eq. 3b-6 per quasi-static run (lambda f, lambda1 f, Delta_c, u_c,
+  u_c / Delta_c).
 """
 
 from __future__ import annotations
@@ -198,7 +199,7 @@ def _transients(tr: pd.DataFrame, df: pd.DataFrame | None, out: Path, reports: d
     table = [_row(r["fit"], reports, run_id=r["run_id"], phi=r["phi"],
                   shear_rate_measured=r["shear_rate_measured"], strain_scale=r["strain_scale"])
              for r in rows]
-    keys = ("lambda_f", "lambda1_f", "Delta_c", "u_c", "B")
+    keys = ("lambda_f", "lambda1_f", "Delta_c", "u_c", "strain_ratio", "B")
     summary["transients"] = [
         {"run_id": r["run_id"], "phi": r["phi"], "strain_source": r["strain_source"],
          **{k: _value(r["fit"], k) for k in keys},

@@ -34,7 +34,7 @@ import pandas as pd
 from gsh_model.critical import strain_ratio_of_mu1
 from gsh_model.material import B_OVER_A_PAPER
 
-from .fitting import FitError, FitResult, fit_best, profile_interval
+from .fitting import FitError, FitResult, fit_best, profile_interval, propagate
 from .gsh_laws import stresses_3b6
 
 
@@ -88,9 +88,11 @@ def fit_transient_gsh(eps_s, P, sigma_s, b_over_a: float = B_OVER_A_PAPER,
     """GSH's eq. 3b-6 (``u_c = 1/(lam f)``) on ``P(eps_s)``, ``sigma_s(eps_s)`` (Pa;
     ``sigma_s = |sigma*_ij|``, not ``tau``); ``eps_s`` is the bulk ``v_s t``. Parameters
     ``log_B``, ``log_Delta_c``, ``Delta0_over_Delta_c``, ``log_L1``, ``L_over_L1``; derived
-    ``B`` (Pa), ``Delta_c``, ``lambda1_f``, ``lambda_f`` and ``u_c = 1 / lambda_f`` with
-    first-order errors. With ``intervals``, 2-sigma profile-likelihood intervals of ``B`` and
-    ``Delta_c`` (:data:`PROFILED`) in ``result.intervals``."""
+    ``B`` (Pa), ``Delta_c``, ``lambda1_f``, ``lambda_f``, ``u_c = 1 / lambda_f`` and
+    ``strain_ratio = u_c / Delta_c`` (which fixes ``mu1``) with first-order errors (the
+    strain ratio's from the covariance: ``lambda_f`` and ``Delta_c`` are ~-1 correlated).
+    With ``intervals``, 2-sigma profile-likelihood intervals of ``B`` and ``Delta_c``
+    (:data:`PROFILED`) in ``result.intervals``."""
     eps, n, x, y, err, p_c, s_c = _data(eps_s, P, sigma_s)
 
     def model(x, log_B, log_dc, d0_ratio, log_L1, ratio):
@@ -133,6 +135,12 @@ def fit_transient_gsh(eps_s, P, sigma_s, b_over_a: float = B_OVER_A_PAPER,
     _derived(best, {"log_B": "B", "log_Delta_c": "Delta_c", "log_L1": "lambda1_f"})
     best.params["u_c"] = 1.0 / best.params["lambda_f"]
     best.errors["u_c"] = best.params["u_c"] * best.errors["lambda_f"] / best.params["lambda_f"]
+    # r = u_c / Delta_c fixes mu1 = pi_c / P_c; lambda f and Delta_c are ~-1 correlated, so
+    # r is far better determined than either: its error from the covariance
+    best.params["strain_ratio"] = best.params["u_c"] / best.params["Delta_c"]
+    best.errors["strain_ratio"] = propagate(
+        lambda log_dc, log_l1, ratio: float(np.exp(-log_dc - log_l1)) / ratio, best,
+        ["log_Delta_c", "log_L1", "L_over_L1"])
     best.report.update(law="gsh: u_c = 1/(lambda f)", B_over_A=b_over_a,
                        strain="eps_s = v_s t (bulk)")
     return best

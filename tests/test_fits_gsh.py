@@ -186,8 +186,9 @@ def test_3b6_limits_and_recovery():
     assert s[1] == pytest.approx(2 * A * np.sqrt(dc) * uc)
     # recovery on transients integrated by gsh_model (an independent solution of the same
     # equations, with the fluid pressure and viscous stress the closed form leaves out),
-    # 2 % noise: the five quantities of the material within 2 sigma in >= 90 % of 60 trials,
-    # B and Delta_c by their profile-likelihood intervals
+    # 2 % noise: the five quantities of the material and u_c / Delta_c (which fixes mu1;
+    # its error from the covariance) within 2 sigma in >= 90 % of 60 trials, B and Delta_c
+    # by their profile-likelihood intervals
     # (30 resolve 90 % from 95 % poorly: this seed's first 30 miss Delta_c 4 times, while 200
     # trials of another seed cover 94.5-100 %, Delta_c 97.5 %, B 97 %); Delta_0/Delta_c
     # (fixed by the first few, small stresses) is not asserted
@@ -198,7 +199,8 @@ def test_3b6_limits_and_recovery():
                                {"T_g": cs.f, "u_s": 0.0, "Delta": 0.3 * cs.Delta_c,
                                 "rho": 1500.0}, rtol=1e-10, t_eval=np.linspace(0, t_end, 120))
     truth = {"Delta_c": cs.Delta_c, "u_c": cs.u_c, "B": m.B(1500.0),
-             "lambda1_f": m.lam1 * cs.f, "lambda_f": m.lam * cs.f}
+             "lambda1_f": m.lam1 * cs.f, "lambda_f": m.lam * cs.f,
+             "strain_ratio": cs.u_c / cs.Delta_c}
     rng = np.random.default_rng(23)
     fits = []
     for _ in range(60):
@@ -208,6 +210,9 @@ def test_3b6_limits_and_recovery():
     assert all(set(r.intervals) == {"B", "Delta_c"} for r in fits)
     cov = _coverage(fits, truth)
     assert all(c >= 0.9 for c in cov.values()), cov
+    # r is far better determined than lambda f or Delta_c (they are ~-1 correlated)
+    assert np.median([r.errors["strain_ratio"] / r.params["strain_ratio"] for r in fits]) < \
+        0.2 * np.median([r.errors["Delta_c"] / r.params["Delta_c"] for r in fits])
 
 
 def _eq27_table(rng, mu1_by_phi, mu2=0.9):
