@@ -10,21 +10,39 @@ What fixes what (SI units; ``rho = phi rho_p`` in kg/m^3; ``v_s = |v*_ij|``):
 * ``rho_cp``, ``rho_lp`` from tapping (GSH compaction fit: ``phi_cp``, ``phi_bar``), with
   the rest pressure ``P / B0`` fixed by assuming ``B0`` = the grains' Young's modulus;
 * ``B0`` from ``B(rho)`` of the start-up transients (eq. 3b-6 fit) divided by
-  :func:`gsh_model.material.B_shape` at the run's density (needs ``rho_lp``, ``rho_cp``);
-* ``Delta_c`` from the transients; ``B_over_A`` is the paper's value
-  (``B_OVER_A_PAPER``), which the 3b-6 fit assumes;
+  :func:`gsh_model.material.B_shape` at each run's density (needs ``rho_lp``, ``rho_cp``),
+  every transient at whatever density (``B`` has no gauge); the shape's error, common to
+  every run, is added to that of the mean;
+* ``B_over_A`` is the paper's value (``B_OVER_A_PAPER``), which the 3b-6 fit assumes;
 * the scale of ``T_g`` is a gauge: every mechanical observable is unchanged by
   ``T_g -> s T_g`` with ``b -> b/s^2`` and ``R_T, eta1, lam, lam1 -> /s``. It is fixed by
-  ``f(rho_ref) = 1`` (``T_g = v_s`` in steady shear at ``rho_ref``, the transients' density);
-  in this gauge ``lam = lambda f`` and ``lam1 = lambda1 f`` (transients), ``R_T = 1 / (tau
-  v_s0)`` (cessation: ``T_g = T_g0 / (1 + R_T T_g0 t)``, ``T_g0 = f v_s0``), ``eta1 = e_s``
-  (eq. 27: ``e_s = eta1 f``), and ``b(rho_ref) = eta1 / (R_T rho_ref)`` (eq. ath-f);
+  ``f(rho_ref) = 1`` (``T_g = v_s`` in steady shear at ``rho_ref``). A run measures a
+  coefficient times ``f`` at its own density, ``f(rho)^2 = eta1 / (R_T b(rho) rho)``
+  (eq. ath-f), and ``f(rho) / f(rho_ref)`` depends on the shape of ``b(rho)``, which is not
+  determined here; so ``lam = lambda f`` and ``lam1 = lambda1 f`` (transients), ``R_T = 1 /
+  (tau v_s0)`` (cessation: ``T_g = T_g0 / (1 + R_T T_g0 t)``, ``T_g0 = f v_s0``) and ``eta1 =
+  e_s`` (eq. 27: ``e_s = eta1 f``) come only from runs at ``rho_ref``, within
+  :data:`comparisons.material_gauge.PHI_TOLERANCE` in packing fraction; runs elsewhere are
+  named in the note, and a coefficient without a run at ``rho_ref`` is not determined (the
+  note says so). ``rho_ref`` is the density where the most of {transients, cessations,
+  eq.-27 densities} lie (ties: the transients'; :func:`comparisons.material_gauge.
+  reference_phi`). Then ``b(rho_ref) = eta1 / (R_T rho_ref)`` (eq. ath-f);
+* ``Delta_c`` (a strain: no gauge) and ``lam`` from the same transients at ``rho_ref``: with
+  several, ``lam`` and the strain ratio ``r = u_c / Delta_c`` are each averaged and ``Delta_c
+  = 1 / (lam r)``, so that the material's ``u_c / Delta_c``, which fixes ``mu1 = pi_c / P_c``
+  (:func:`gsh_model.critical.mu1_of_strain_ratio`), is the runs' mean (``lambda f`` and
+  ``Delta_c`` are ~-1 correlated within a run: averaged apart they need not keep it);
+  without a transient at ``rho_ref``, the transients elsewhere (``Delta_c`` is a material
+  constant of ``gsh_model.Material``);
 * ``b0``, ``b1``, ``a`` (the shape of ``b(rho)``) and ``xi_T`` are not determined here; a
   scene gives them (keeping ``b(rho_ref)``, or the gauge moves).
 
+Several runs (or Gammas) of one coefficient are combined by the inverse-variance weighted
+mean, its error scaled by the Birge ratio ``sqrt(chi^2/dof)`` where that exceeds 1
+(:mod:`comparisons.averaging`); the note gives ``chi^2/dof``.
+
 Checks of the gauge's consequences, reported beside the table: ``c_T = eta1 / (3 R_T rho)``
-(steady ``T_k = c_T v_s^2``) and ``mu1 = pi_c / P_c`` from ``u_c / Delta_c``
-(:func:`gsh_model.critical.mu1_of_strain_ratio`).
+(steady ``T_k = c_T v_s^2``) and ``mu1 = pi_c / P_c`` from ``u_c / Delta_c``.
 
 Intervals: the profile-likelihood 2-sigma intervals of the 3b-6 fit for ``B`` (hence
 ``B0``, with ``rho_lp``, ``rho_cp`` held at their values) and ``Delta_c`` where one run fixes
@@ -36,261 +54,80 @@ which.
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass
+from dataclasses import asdict
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
 from gsh_model.critical import mu1_of_strain_ratio
-from gsh_model.material import B_OVER_A_PAPER, B_shape, Material
+from gsh_model.material import B_OVER_A_PAPER, Material
 from gsh_model.toml_io import dumps
 from workbench.core.atomic import atomic_write
 
-DETERMINED, ASSUMED, NOT_DETERMINED, DERIVED = ("determined", "fixed by assumption",
-                                                "not determined", "derived")
+from .material_gauge import PHI_TOLERANCE, near, reference_phi, split
+from .material_params import (
+    ASSUMED,
+    DERIVED,
+    DETERMINED,
+    MAX_RELATIVE_ERROR,
+    NEEDS,
+    NOT_DETERMINED,
+    Parameter,
+    finite,
+    linearised,
+)
+from .material_rows import b0_row, density_rows, eta1_row, r_t_row, transient_rows
 
 
-@dataclass
-class Parameter:
-    """One row of the identifiability table. ``low``/``high``: the 2-sigma interval
-    (``interval`` says how it was made); ``note``: the assumption (``fixed by assumption``),
-    what run would determine it (``not determined``), or how it follows from the data."""
-
-    name: str
-    status: str
-    units: str
-    value: float | None = None
-    error: float | None = None
-    low: float | None = None
-    high: float | None = None
-    interval: str = ""
-    observable: str = ""
-    note: str = ""
-
-    def toml(self) -> dict[str, Any]:
-        """The ``[parameters.<name>]`` table (no None values: TOML has none)."""
-        out: dict[str, Any] = {"status": self.status, "units": self.units}
-        for k in ("value", "error"):
-            if getattr(self, k) is not None:
-                out[k] = float(getattr(self, k))
-        if self.low is not None and self.high is not None:
-            out["interval_2sigma"] = [float(self.low), float(self.high)]
-            out["interval"] = self.interval
-        if self.observable:
-            out["observable"] = self.observable
-        key = {ASSUMED: "assumption", NOT_DETERMINED: "needs"}.get(self.status, "note")
-        if self.note:
-            out[key] = self.note
-        return out
-
-
-def _ok(x) -> bool:
-    return x is not None and isinstance(x, (int, float)) and math.isfinite(x)
-
-
-def _wmean(values, errors) -> tuple[float, float]:
-    """Inverse-variance weighted mean and its error."""
-    v, e = np.asarray(values, dtype=float), np.asarray(errors, dtype=float)
-    w = 1.0 / e**2
-    return float(np.sum(w * v) / np.sum(w)), float(1.0 / np.sqrt(np.sum(w)))
-
-
-def _linear(p: Parameter) -> Parameter:
-    p.low, p.high, p.interval = p.value - 2 * p.error, p.value + 2 * p.error, "linearised"
-    return p
-
-
-#: a fitted coefficient whose standard error exceeds this fraction of its value is reported
-#: as not determined (its 2-sigma interval would reach zero or beyond)
-MAX_RELATIVE_ERROR = 0.5
-
-#: what run would determine each coefficient the data left unresolved
-NEEDS = {
-    "rho_cp": "tapping runs (kind tapping) compacting towards phi_cp",
-    "rho_lp": "tapping runs that start looser (phi0 nearer phi_bar) or run longer: phi_bar "
-              "is fixed by the early, slow part of the compaction",
-    "B0": "start-up transients (shear from rest, I <= 0.02) and tapping runs (rho_bar, rho_cp)",
-    "Delta_c": "start-up transients (shear from rest) at I <= 0.02",
-    "lam": "start-up transients (shear from rest) at I <= 0.02",
-    "lam1": "start-up transients (shear from rest) at I <= 0.02",
-    "R_T": "cessation runs (shear, then the walls stop)",
-    "eta1": "steady shear at rates high enough that e_s v_s^2 stands out of the noise of "
-            "sigma_s (eq. 27)",
-}
-
-
-def _resolved(p: Parameter) -> Parameter:
-    """``p`` itself, or ``not determined`` when its error is too large (see
-    :data:`MAX_RELATIVE_ERROR`), keeping the unresolved value and error in the note."""
-    if p.status == DETERMINED and not (p.value and p.error is not None and
-                                       p.error <= MAX_RELATIVE_ERROR * abs(p.value)):
-        return Parameter(p.name, NOT_DETERMINED, p.units, observable=p.observable,
-                         note=f"the data do not resolve it ({p.value:.3g} +- {p.error:.2g}); "
-                              + NEEDS.get(p.name, ""))
-    return p
-
-
-#: what the synthetic tests measured for the tapping intervals (tests/test_fits_gsh.py:
-#: GSH compaction data made by gsh_model, 30 taps, the fit's own noise model)
-TAP_COVERAGE = {
-    "phi_cp": "the 2-sigma profile-likelihood interval of phi_cp covers the truth in "
-              "91-96 % of synthetic tests (the linearised one in 89-96 %)",
-    "phi_cp_linear": "per Gamma the linearised 2-sigma intervals of phi_cp cover the truth in "
-                     "89-96 % of synthetic tests (the profile ones in 91-96 %)",
-    "phi_lp": "the 2-sigma profile-likelihood interval of phi_lp covers the truth in 98-99 % "
-              "of synthetic tests (the linearised one in only 85-86 %)",
-    "phi_lp_linear": "per Gamma the linearised 2-sigma intervals of phi_lp cover the truth in "
-                     "only 85-86 % of synthetic tests (the profile ones in 98-99 %)",
-}
-
-
-def fit_material(summary: dict[str, Any], rho_p: float | None) -> dict[str, Parameter]:
+def fit_material(summary: dict[str, Any], rho_p: float | None,
+                 phi_tol: float = PHI_TOLERANCE) -> dict[str, Parameter]:
     """The identifiability table of a fit summary (:func:`comparisons.report.run_fits`) for
     grains of density ``rho_p`` (kg/m^3; None: no density can be given in kg/m^3, and what
-    needs one is not determined). Keys: the ``Material`` coefficients, then derived rows
-    (``f``, ``b(rho_ref)``, ``alpha1``) and checks (``check_*``)."""
-    out: dict[str, Parameter] = {}
-    tr = [t for t in summary.get("transients") or [] if _ok(t.get("B"))]
-    taps = [c for c in summary.get("compaction") or [] if _ok(c.get("phi_cp"))
-            and _ok(c.get("phi_cp_err")) and _ok(c.get("phi_lp_err"))]
-    ces = [c for c in summary.get("cooling") or [] if _ok(c.get("tau_gsh"))
-           and _ok(c.get("tau_gsh_err"))]
-    eq27 = [r for r in summary.get("eq27") or [] if _ok(r.get("e_s")) and _ok(r.get("e_s_err"))]
-    dens = rho_p if _ok(rho_p) else None
-
-    # ---- densities from tapping
-    assumed = "with P/B0 fixed by B0 = the grains' Young's modulus (an assumption)"
-    for name, key, what in (("rho_cp", "phi_cp", "end point phi_cp"),
-                            ("rho_lp", "phi_lp", "phi_lp from phi_bar (eq. 2b-4)")):
-        if taps and dens:
-            v, e = _wmean([c[key] for c in taps], [c[f"{key}_err"] for c in taps])
-            p = Parameter(name, DETERMINED, "kg/m^3", v * dens, e * dens,
-                          observable=f"tapping: GSH compaction fit, {what}, "
-                                     f"{len(taps)} Gamma(s)",
-                          note=f"{assumed}; {TAP_COVERAGE[key]}")
-            if len(taps) == 1 and _ok(taps[0].get(f"{key}_lo")) and \
-                    _ok(taps[0].get(f"{key}_hi")):
-                p.low, p.high = taps[0][f"{key}_lo"] * dens, taps[0][f"{key}_hi"] * dens
-                p.interval = "profile likelihood"
-                out[name] = _resolved(p)
-            else:
-                if len(taps) > 1:
-                    p.note = (f"{assumed}; the linearised interval of the weighted mean of "
-                              f"{len(taps)} Gammas (one Gamma's profile interval does not "
-                              f"average): {TAP_COVERAGE[key + '_linear']}")
-                out[name] = _resolved(_linear(p))
-        else:
-            out[name] = Parameter(name, NOT_DETERMINED, "kg/m^3", note=(
-                "tapping runs (kind tapping) compacting towards phi_cp" if not taps else
-                "the grain density rho_p (a results table)"))
-    # ---- the gauge: f(rho_ref) = 1
-    ref_phi = tr[0]["phi"] if tr else (ces[0]["phi"] if ces else
-                                       (eq27[len(eq27) // 2]["phi"] if eq27 else None))
+    needs one is not determined); runs within ``phi_tol`` (packing fraction) of ``rho_ref``
+    count as at it. Keys: the ``Material`` coefficients, then derived rows (``f``,
+    ``rho_ref``, ``strain_ratio``, ``b_ref``, ``alpha1``) and checks (``check_*``)."""
+    tr = [t for t in summary.get("transients") or [] if finite(t.get("B"))]
+    taps = [c for c in summary.get("compaction") or [] if finite(c.get("phi_cp"))
+            and finite(c.get("phi_cp_err")) and finite(c.get("phi_lp_err"))]
+    ces = [c for c in summary.get("cooling") or [] if finite(c.get("tau_gsh"))
+           and finite(c.get("tau_gsh_err"))]
+    eq27 = [r for r in summary.get("eq27") or [] if finite(r.get("e_s"))
+            and finite(r.get("e_s_err"))]
+    dens = rho_p if finite(rho_p) else None
+    out = density_rows(taps, dens)
+    # ---- the gauge: f(rho_ref) = 1, at the density where the most runs were measured
+    ref_phi = reference_phi([t["phi"] for t in tr], [c["phi"] for c in ces],
+                            [r["phi"] for r in eq27], phi_tol)
     rho_ref = ref_phi * dens if ref_phi is not None and dens else None
     out["f"] = Parameter("f", ASSUMED, "", 1.0, observable="",
                          note="the unit of T_g: f(rho_ref) = 1, i.e. T_g = v_s in steady shear"
-                              f" at rho_ref = {rho_ref:.6g} kg/m^3 (phi {ref_phi:.4g})"
+                              f" at rho_ref = {rho_ref:.6g} kg/m^3 (phi {ref_phi:.4g}); runs "
+                              f"within {phi_tol:g} of that phi count as at it"
                          if rho_ref else "the unit of T_g: f(rho_ref) = 1")
     if rho_ref:
-        out["rho_ref"] = Parameter("rho_ref", ASSUMED, "kg/m^3", rho_ref,
-                                   note="the density of the gauge f(rho_ref) = 1: the "
-                                        "transients', else the cessation runs', else the "
-                                        "middle eq.-27 density")
-    # ---- transients: B0, Delta_c, lam, lam1
+        used = [f"{len(split(rows, ref_phi, phi_tol)[0])} of {len(rows)} {what}"
+                for rows, what in ((tr, "transients"), (ces, "cessations"),
+                                   (eq27, "eq.-27 densities"))]
+        out["rho_ref"] = Parameter("rho_ref", ASSUMED, "kg/m^3", rho_ref, note=(
+            "the density of the gauge f(rho_ref) = 1: where the most of {transients, "
+            "cessations, eq.-27 densities} lie within the tolerance (ties: the transients'); "
+            "there: " + ", ".join(used)))
     b_over_a = tr[0].get("B_over_A") if tr else None
     out["B_over_A"] = Parameter("B_over_A", ASSUMED, "", b_over_a or B_OVER_A_PAPER,
                                 note=f"the paper's B/A = {B_OVER_A_PAPER:.4g}, assumed by the "
                                      "3b-6 fit; a run that separates shear from "
                                      "compressional stiffness (e.g. the elastic response to a "
                                      "small strain reversal) would determine it")
-    if tr and all(out[k].status == DETERMINED for k in ("rho_cp", "rho_lp")):
-        lp, cp = out["rho_lp"], out["rho_cp"]
-        shapes = [B_shape(t["phi"] * dens, lp.value, cp.value) for t in tr]
-        if all(np.isfinite(s) and s > 0 for s in shapes):
-            vals, errs, rel_shape = [], [], []
-            for t, s in zip(tr, shapes, strict=True):
-                rho = t["phi"] * dens
-                # the shape's error from rho_lp and rho_cp (taken as independent)
-                d_lp = (B_shape(rho, lp.value + 1e-6 * lp.value, cp.value) - s) / (1e-6 * lp.value)
-                d_cp = (B_shape(rho, lp.value, cp.value - 1e-6 * cp.value) - s) / (-1e-6 * cp.value)
-                rs = math.hypot(d_lp * lp.error, d_cp * cp.error) / s
-                rel_shape.append(rs)
-                vals.append(t["B"] / s)
-                errs.append(t["B"] / s * math.hypot(t["B_err"] / t["B"], rs))
-            v, e = _wmean(vals, errs)
-            p = Parameter("B0", DETERMINED, "Pa", v, e,
-                          observable=f"start-up transients (eq. 3b-6): B(rho), {len(tr)} "
-                                     "run(s), over B_shape(rho; rho_lp, rho_cp) from tapping",
-                          note="the error includes rho_lp's and rho_cp's (as independent); "
-                               f"B/A = {B_OVER_A_PAPER:.4g} assumed by the 3b-6 fit")
-            t0 = tr[0]
-            if len(tr) == 1 and _ok(t0.get("B_lo")) and rel_shape[0] < 0.1 * t0["B_err"] / t0["B"]:
-                p.low, p.high = t0["B_lo"] / shapes[0], t0["B_hi"] / shapes[0]
-                p.interval = "profile likelihood of B (B_shape's error negligible)"
-                out["B0"] = _resolved(p)
-            else:
-                out["B0"] = _resolved(_linear(p))
-        else:
-            out["B0"] = Parameter("B0", NOT_DETERMINED, "Pa", note="the transients' density "
-                                  "lies outside rho_bar < rho < rho_cp of the tapping fit")
-    else:
-        out["B0"] = Parameter("B0", NOT_DETERMINED, "Pa", note=(
-            "start-up transients (kind shear with transients) at I <= 0.02" if not tr else
-            "tapping runs that determine rho_lp and rho_cp (rho_bar, rho_cp of B(rho)); the "
-            "transients alone give B = "
-            f"{tr[0]['B']:.4g} Pa at phi {tr[0]['phi']:.4g}"))
-    for name, key, units, what in (("Delta_c", "Delta_c", "", "Delta_c"),
-                                   ("lam", "lambda_f", "", "lambda f (= lam in the gauge)"),
-                                   ("lam1", "lambda1_f", "", "lambda1 f (= lam1 in the gauge)")):
-        if tr:
-            v, e = _wmean([t[key] for t in tr], [t[f"{key}_err"] for t in tr])
-            p = Parameter(name, DETERMINED, units, v, e,
-                          observable=f"start-up transients (eq. 3b-6): {what}, {len(tr)} "
-                                     "run(s)")
-            if name == "Delta_c" and len(tr) == 1 and _ok(tr[0].get("Delta_c_lo")):
-                p.low, p.high = tr[0]["Delta_c_lo"], tr[0]["Delta_c_hi"]
-                p.interval = "profile likelihood"
-                out[name] = _resolved(p)
-            else:
-                out[name] = _resolved(_linear(p))
-            if name != "Delta_c" and out[name].status == DETERMINED:  # else: what it needs
-                out[name].note = "in the gauge f(rho_ref) = 1; the same f at every density " \
-                                 "is assumed where several runs are averaged"
-        else:
-            out[name] = Parameter(name, NOT_DETERMINED, units,
-                                  note="start-up transients (shear from rest) at I <= 0.02")
-    # ---- cessation: R_T
-    if ces:
-        vals = [1.0 / (c["tau_gsh"] * c["shear_rate_measured"] / math.sqrt(2)) for c in ces]
-        errs = [v * c["tau_gsh_err"] / c["tau_gsh"] for v, c in zip(vals, ces, strict=True)]
-        v, e = _wmean(vals, errs)
-        out["R_T"] = _resolved(_linear(Parameter(
-            "R_T", DETERMINED, "", v, e,
-            observable=f"cessation: T_k = T0 / (1 + t/tau)^2, R_T = 1 / (tau v_s0), "
-                       f"{len(ces)} run(s)",
-            note="in the gauge f = 1 at the cessation runs' density")))
-    else:
-        out["R_T"] = Parameter("R_T", NOT_DETERMINED, "",
-                               note="cessation runs (shear, then the walls stop)")
-    # ---- eq. 27: eta1 = e_s / f at the density nearest rho_ref
-    if eq27 and ref_phi is not None:
-        row = min(eq27, key=lambda r: abs(r["phi"] - ref_phi))
-        out["eta1"] = _resolved(_linear(Parameter(
-            "eta1", DETERMINED, "Pa s^2", row["e_s"], row["e_s_err"],
-            observable=f"steady shear, eq. 27: sigma_s = pi_c + e_s v_s^2 at phi {row['phi']:g}"
-                       f" ({row['n_runs']} runs), e_s = eta1 f",
-            note="in the gauge f(rho_ref) = 1")))
-    else:
-        out["eta1"] = Parameter("eta1", NOT_DETERMINED, "Pa s^2",
-                                note="steady shear at >= 3 rates at one density (eq. 27)")
+    out["B0"] = b0_row(tr, out["rho_lp"], out["rho_cp"], dens)
+    out.update(transient_rows(tr, ref_phi, phi_tol))
+    out["R_T"] = r_t_row(ces, ref_phi, phi_tol)
+    out["eta1"] = eta1_row(eq27, ref_phi, phi_tol)
     # ---- b(rho): its value at rho_ref follows from the gauge; its shape does not
     have = all(out[k].status == DETERMINED for k in ("eta1", "R_T")) and rho_ref
-    b_ref = out["eta1"].value / (out["R_T"].value * rho_ref) if have else None
     if have:
+        b_ref = out["eta1"].value / (out["R_T"].value * rho_ref)
         rel = math.hypot(out["eta1"].error / out["eta1"].value,
                          out["R_T"].error / out["R_T"].value)
-        out["b_ref"] = _linear(Parameter(
+        out["b_ref"] = linearised(Parameter(
             "b_ref", DERIVED, "Pa s^2 m^3/kg", b_ref, b_ref * rel,
             observable="b(rho_ref) = eta1 / (R_T rho_ref f^2) (eq. ath-f)",
             note="a scene's b0, b1, a must keep b(rho_ref) at this value, or f(rho_ref) != 1 "
@@ -306,27 +143,40 @@ def fit_material(summary: dict[str, Any], rho_p: float | None) -> dict[str, Para
                                         note="False: the paper's minimal model")
     out["alpha1"] = Parameter("alpha1", DERIVED, "", note=(
         "from Delta_c (alpha1 = Delta_c lam1 lam f^2); the material is written with Delta_c"))
-    # ---- checks of the gauge's consequences
-    c_T = [r for r in summary.get("eq27") or [] if _ok(r.get("c_T")) and _ok(r.get("c_T_err"))]
-    if have and c_T:
+    tr_at_ref = bool(split(tr, ref_phi, phi_tol)[0])
+    out.update(_checks(summary, out, ref_phi, dens, b_over_a or B_OVER_A_PAPER, phi_tol,
+                       tr_at_ref))
+    return out
+
+
+def _checks(summary: dict[str, Any], out: dict[str, Parameter], ref_phi: float | None,
+            dens: float | None, b_over_a: float, tol: float, tr_at_ref: bool
+            ) -> dict[str, Parameter]:
+    """Checks of the gauge's consequences: steady ``c_T`` and ``mu1`` at ``rho_ref``."""
+    checks: dict[str, Parameter] = {}
+    c_T = [r for r in summary.get("eq27") or [] if finite(r.get("c_T"))
+           and finite(r.get("c_T_err"))]
+    if "b_ref" in out and c_T:
         row = min(c_T, key=lambda r: abs(r["phi"] - ref_phi))
         pred = out["eta1"].value / (3.0 * out["R_T"].value * row["phi"] * dens)
         pe = pred * out["b_ref"].error / out["b_ref"].value
-        out["check_c_T"] = Parameter(
+        checks["check_c_T"] = Parameter(
             "check_c_T", DERIVED, "", row["c_T"], row["c_T_err"],
             observable=f"steady T_k = c_T v_s^2 at phi {row['phi']:g}",
             note=f"predicted eta1 / (3 R_T rho) = {pred:.4g} +- {pe:.2g}; z = "
                  f"{(row['c_T'] - pred) / math.hypot(row['c_T_err'], pe):.2f}")
-    if tr and eq27:
-        row = min(eq27, key=lambda r: abs(r["phi"] - tr[0]["phi"]))
-        if all(_ok(row.get(k)) for k in ("pi_c", "P_c")) and row["P_c"] > 0:
-            r = tr[0]["u_c"] / tr[0]["Delta_c"]
-            pred = mu1_of_strain_ratio(r, b_over_a or B_OVER_A_PAPER)
-            out["check_mu1"] = Parameter(
-                "check_mu1", DERIVED, "", row["pi_c"] / row["P_c"],
-                observable=f"pi_c / P_c (sigma_s / P) from eq. 27 at phi {row['phi']:g}",
-                note=f"predicted from the transient's u_c / Delta_c = {r:.4g}: {pred:.4g}")
-    return out
+    rows = [r for r in summary.get("eq27") or [] if ref_phi is not None and
+            near(r["phi"], ref_phi, tol) and finite(r.get("pi_c")) and finite(r.get("P_c"))
+            and r["P_c"] > 0]
+    r = out.get("strain_ratio")
+    if rows and r is not None and tr_at_ref:
+        row = min(rows, key=lambda x: abs(x["phi"] - ref_phi))
+        pred = mu1_of_strain_ratio(r.value, b_over_a)
+        checks["check_mu1"] = Parameter(
+            "check_mu1", DERIVED, "", row["pi_c"] / row["P_c"],
+            observable=f"pi_c / P_c (sigma_s / P) from eq. 27 at phi {row['phi']:g}",
+            note=f"predicted from the transients' u_c / Delta_c = {r.value:.4g}: {pred:.4g}")
+    return checks
 
 
 def material_values(params: dict[str, Parameter]) -> dict[str, Any]:
@@ -410,5 +260,6 @@ def write_materials(summary: dict[str, Any], out: str | Path) -> list[str]:
     return files
 
 
-__all__ = ["Parameter", "fit_material", "material_values", "rho_p_of", "write_material",
-           "write_materials"]
+__all__ = ["ASSUMED", "DERIVED", "DETERMINED", "MAX_RELATIVE_ERROR", "NEEDS", "NOT_DETERMINED",
+           "PHI_TOLERANCE", "Parameter", "fit_material", "material_values", "rho_p_of",
+           "write_material", "write_materials"]
