@@ -17,8 +17,11 @@ Placeholders and their alternatives (SI; ``rho`` in kg/m^3):
   ``rho_p``, widened to hold every density to be predicted (``rho_bar`` and ``rho_cp`` at
   least 0.01 ``rho_p`` away from it); alternatives halve and double that margin;
 * the shape of ``b(rho)`` (``b0``, ``b1``, ``a``): ``Material.default()``'s shape, rescaled
-  so that ``b(rho_ref)`` keeps the fitted ``b_ref`` (the gauge ``f(rho_ref) = 1`` the fit is
-  written in); alternatives x0.5 and x2 of each (``a`` kept below 1), rescaled the same way.
+  so that ``b(rho_ref) = eta1 / (R_T rho_ref)`` (the gauge ``f(rho_ref) = 1`` the fit is
+  written in) with the material's own ``eta1`` and ``R_T``: the fitted ``b_ref``, and the
+  gauge kept where ``eta1`` or ``R_T`` is moved by its error or is a placeholder (so that
+  what does not depend on them, e.g. ``mu_s`` at ``rho_ref``, does not move with them);
+  alternatives x0.5 and x2 of each (``a`` kept below 1), rescaled the same way.
 
 >>> from gsh_model.material import B_OVER_A_PAPER
 >>> fm = FittedMaterial.from_values({"lam": 9.0, "lam1": 2.0, "Delta_c": 0.05, "R_T": 5.0,
@@ -196,8 +199,10 @@ class FittedMaterial:
         if vals["a"] >= 1.0:
             vals["a"] = 0.5 * (1.0 + d.a)
         vals.update(self._window(rhos, scale))
-        b_ref = self.b_ref
-        if b_ref and self.rho_ref and any(n in self.undetermined for n in _SHAPE):
+        # the gauge f(rho_ref) = 1 in every variant: b(rho_ref) = eta1 / (R_T rho_ref) with
+        # this material's eta1 and R_T (fitted, moved by an error, or placeholders)
+        b_ref = vals["eta1"] / (vals["R_T"] * self.rho_ref) if self.rho_ref else None
+        if b_ref and any(n in self.undetermined for n in _SHAPE):
             trial = Material(**vals, dilatancy_stress=False)
             s = b_ref / trial.b(self.rho_ref) if self.rho_ref < trial.rho_cp else 1.0
             for n in ("b0", "b1"):

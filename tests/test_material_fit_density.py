@@ -101,7 +101,7 @@ def test_a_cessation_at_another_density_leaves_R_T_not_determined(sweep, tmp_pat
     took R_T = 1 / (tau v_s0) as if f(0.61) = 1 (R_T z = +12.2 against the gauge truth,
     c_T = eta1 / (3 R_T rho) at phi 0.6 4.3 % low, the held run's T_k predicted 4.0 % low);
     now R_T is not determined, says which run would determine it and what the other run
-    measured, and T_k is not predicted."""
+    measured, T_k is not predicted, and mu_s at the gauge density (no R_T in it) still is."""
     summary, _ = sweep
     part = _pick(summary, ("tr",), ("c61",))
     params = fit_material(part, RHO_P)
@@ -114,12 +114,15 @@ def test_a_cessation_at_another_density_leaves_R_T_not_determined(sweep, tmp_pat
     write_material(part, RHO_P, tmp_path)
     t_k = _predicted(tmp_path, "a", "T_k")
     assert t_k.status == NOT_PREDICTED and "R_T" in t_k.reason, t_k.reason
+    mu_s = _predicted(tmp_path, "a", "mu_s")
+    assert mu_s.status == PREDICTED and abs(mu_s.z[0]) < 3, mu_s.reason
 
 
 def test_only_the_cessation_at_rho_ref_fixes_R_T(sweep, tmp_path):
     """Cessations at phi 0.6 and 0.61: R_T from the one at phi 0.6 alone (the old fit's
     weighted mean of both had z = +7.3), the other named; T_k at the gauge density is
-    predicted within its errors."""
+    predicted within its errors; R_T moved by its error keeps the gauge f(rho_ref) = 1
+    (b(rho_ref) follows eta1 / R_T: with the fitted b_ref kept, f moved by 0.17 %)."""
     summary, _ = sweep
     part = _pick(summary, ("tr",), ("c", "c61"))
     params = fit_material(part, RHO_P)
@@ -133,6 +136,10 @@ def test_only_the_cessation_at_rho_ref_fixes_R_T(sweep, tmp_path):
     write_material(part, RHO_P, tmp_path)
     t_k = _predicted(tmp_path, "b", "T_k")
     assert t_k.status == PREDICTED and abs(t_k.z[0]) < 3, (t_k.gsh, t_k.dem, t_k.z)
+    fm = FittedMaterial.from_toml(tmp_path / "material.toml", rho_p=RHO_P)
+    for sign in (-1.0, 1.0):
+        moved = fm.shifted("R_T", sign).material([fm.rho_ref])
+        assert moved.f(fm.rho_ref) == pytest.approx(1.0, rel=1e-12)
 
 
 def test_transients_elsewhere_fix_B0_but_not_the_gauge_coefficients(sweep):
