@@ -8,7 +8,8 @@ writes ``material.toml`` (read by :meth:`gsh_model.Material.from_toml`, usable i
 What fixes what (SI units; ``rho = phi rho_p`` in kg/m^3; ``v_s = |v*_ij|``):
 
 * ``rho_cp``, ``rho_lp`` from tapping (GSH compaction fit: ``phi_cp``, ``phi_bar``), with
-  the rest pressure ``P / B0`` fixed by assuming ``B0`` = the grains' Young's modulus;
+  the rest pressure ``P / B0`` fixed by assuming ``B0`` = the grains' Young's modulus; in a
+  sweep of several flows the tapping (no geometry) is fitted once and serves every flow;
 * ``B0`` from ``B(rho)`` of the start-up transients (eq. 3b-6 fit) divided by
   :func:`gsh_model.material.B_shape` at each run's density (needs ``rho_lp``, ``rho_cp``),
   every transient at whatever density (``B`` has no gauge); the shape's error, common to
@@ -93,7 +94,7 @@ def fit_material(summary: dict[str, Any], rho_p: float | None,
     eq27 = [r for r in summary.get("eq27") or [] if finite(r.get("e_s"))
             and finite(r.get("e_s_err"))]
     dens = rho_p if finite(rho_p) else None
-    out = density_rows(taps, dens)
+    out = density_rows(taps, dens, bool(summary.get("compaction_shared")))
     # ---- the gauge: f(rho_ref) = 1, at the density where the most runs were measured
     ref_phi = reference_phi([t["phi"] for t in tr], [c["phi"] for c in ces],
                             [r["phi"] for r in eq27], phi_tol)
@@ -250,10 +251,16 @@ def rho_p_of(folder: str | Path) -> float | None:
 
 def write_materials(summary: dict[str, Any], out: str | Path) -> list[str]:
     """:func:`write_material` for a fit summary, once per flow where the runs were fitted
-    apart (``summary["flows"]``, each in ``out/<flow>/``), else once in ``out``."""
+    apart (``summary["flows"]``, each in ``out/<flow>/``), else once in ``out``. The tapping
+    has no geometry and is fitted once for every flow (``summary["compaction"]``): each
+    flow's material gets it (``rho_cp``, ``rho_lp``, hence ``B0``) unless the flow has a
+    compaction fit of its own."""
     out = Path(out)
     files: list[str] = []
+    shared = summary.get("compaction") or []
     for flow, sub in (summary.get("flows") or {}).items():
+        if shared and not sub.get("compaction"):
+            sub = {**sub, "compaction": shared, "compaction_shared": True}
         files += write_material(sub, rho_p_of(out / flow), out / flow)
     if not summary.get("flows"):
         files += write_material(summary, rho_p_of(out), out)

@@ -25,10 +25,11 @@ from .material_params import (
 )
 
 
-def density_rows(taps: list[dict], dens: float | None) -> dict[str, Parameter]:
+def density_rows(taps: list[dict], dens: float | None, shared: bool) -> dict[str, Parameter]:
     """``rho_cp``, ``rho_lp`` from the tapping's GSH compaction fit (one or several Gammas)."""
     out: dict[str, Parameter] = {}
     assumed = "with P/B0 fixed by B0 = the grains' Young's modulus (an assumption)"
+    where = " (the tapping of the whole sweep, fitted once for every flow)" if shared else ""
     for name, key, what in (("rho_cp", "phi_cp", "end point phi_cp"),
                             ("rho_lp", "phi_lp", "phi_lp from phi_bar (eq. 2b-4)")):
         if not (taps and dens):
@@ -38,7 +39,7 @@ def density_rows(taps: list[dict], dens: float | None) -> dict[str, Parameter]:
             continue
         m = wmean([c[key] for c in taps], [c[f"{key}_err"] for c in taps])
         p = Parameter(name, DETERMINED, "kg/m^3", m.value * dens, m.error * dens,
-                      observable=f"tapping: GSH compaction fit, {what}, "
+                      observable=f"tapping{where}: GSH compaction fit, {what}, "
                                  f"{len(taps)} Gamma(s)",
                       note=f"{assumed}; {TAP_COVERAGE[key]}")
         lo, hi = taps[0].get(f"{key}_lo"), taps[0].get(f"{key}_hi")

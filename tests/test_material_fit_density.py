@@ -1,12 +1,13 @@
-"""The fitted material's gauge f(rho_ref) = 1 with runs at several densities, and several
-runs of one coefficient (review findings on comparisons/material_fit.py). 'DEM' tables made
-by gsh_model (tests/gsh_tables.py) from a material whose b(rho) is steep enough that
-f(0.61 rho_p) / f(0.6 rho_p) = 1.048: a run at phi 0.61 measures lam, lam1, R_T, eta1 times
-1.048 in the gauge of phi 0.6. One fit of every run (the module fixture); each test fits the
-material on the part of the summary it names."""
+"""The fitted material's gauge f(rho_ref) = 1 with runs at several densities, several runs
+of one coefficient, and the tapping of a multi-flow sweep (review findings on
+comparisons/material_fit.py). 'DEM' tables made by gsh_model (tests/gsh_tables.py) from a
+material whose b(rho) is steep enough that f(0.61 rho_p) / f(0.6 rho_p) = 1.048: a run at
+phi 0.61 measures lam, lam1, R_T, eta1 times 1.048 in the gauge of phi 0.6. One fit of every
+run (the module fixture); each test fits the material on the part of the summary it names."""
 
 from __future__ import annotations
 
+import tomllib
 from unittest import mock
 
 import numpy as np
@@ -29,6 +30,7 @@ from comparisons.material_fit import (
     PHI_TOLERANCE,
     fit_material,
     write_material,
+    write_materials,
 )
 from comparisons.predict import predict_tables
 from comparisons.predict_eval import NOT_PREDICTED, PREDICTED
@@ -250,3 +252,30 @@ def test_gammas_that_disagree_widen_rho_cp_by_the_birge_ratio(sweep):
     # two equal errors 6 sigma apart: chi^2/dof = 18, the error x sqrt(18) of err / sqrt(2)
     assert p.error == pytest.approx(tap["phi_cp_err"] * RHO_P * 3.0, rel=1e-9)
     assert "chi^2/dof = 18" in p.note and "Birge ratio" in p.note
+
+
+def test_each_flow_of_a_sweep_gets_the_tapping(sweep, tmp_path):
+    """A sweep of two flows: the tapping (no geometry) is fitted once, at the top of the
+    summary; each flow's material determines rho_cp, rho_lp and B0 from it. A flow with its
+    own compaction fit keeps it."""
+    summary, out = sweep
+    flow = {k: v for k, v in _pick(summary, ("tr",), ("c",)).items() if k != "compaction"}
+    own = dict(flow, compaction=[dict(summary["compaction"][0], phi_cp=0.63,
+                                      phi_cp_lo=None, phi_cp_hi=None)])
+    whole = {"compaction": summary["compaction"], "flows": {"a-walls": flow, "b-le": own}}
+    for name in whole["flows"]:
+        (tmp_path / name).mkdir()
+        (tmp_path / name / "results.csv").write_text((out / "results.csv").read_text())
+    files = write_materials(whole, tmp_path)
+    assert str(tmp_path / "a-walls" / "material.toml") in files
+    for name in whole["flows"]:
+        data = tomllib.loads((tmp_path / name / "material.toml").read_text())
+        for key in ("rho_cp", "rho_lp", "B0"):
+            assert data["parameters"][key]["status"] == DETERMINED, (name, key)
+            assert key in data["material"]
+    a = tomllib.loads((tmp_path / "a-walls" / "material.toml").read_text())
+    b = tomllib.loads((tmp_path / "b-le" / "material.toml").read_text())
+    assert a["material"]["rho_cp"] == pytest.approx(summary["compaction"][0]["phi_cp"] * RHO_P)
+    assert "fitted once for every flow" in a["parameters"]["rho_cp"]["observable"]
+    assert b["material"]["rho_cp"] == pytest.approx(0.63 * RHO_P)
+    assert "fitted once" not in b["parameters"]["rho_cp"]["observable"]
