@@ -45,6 +45,8 @@ from gsh_model.thermo import kinetic_temperature
 from .fitted_material import FittedMaterial
 from .gsh_laws import stresses_3b6
 from .predict_eval import (
+    LINEAR,
+    MONTE_CARLO,
     NOT_PREDICTED,
     Observed,
     Prediction,
@@ -58,6 +60,13 @@ TAPPING_REASON = (
     "t_e, and T_e t_e is set by the tap (Gamma), not by a material coefficient: the fit "
     "gives kappa per Gamma (comparisons/compaction.py) and no law kappa(Gamma), so phi(taps) "
     "at another Gamma is not predicted")
+#: the predictive error per protocol (:func:`comparisons.predict_eval.evaluate`): Monte Carlo
+#: for all three, since none is costly. Measured per run on the synthetic runs of
+#: tests/test_predict.py (8 determined coefficients, 4 undetermined), linearised / Monte
+#: Carlo: steady 1 / 5 ms, start-up 2 / 6 ms (closed form), cessation 0.2 / 0.6 s (an
+#: integration takes 9 ms; 25 of them / 73). A sweep with long cessation runs may set
+#: "cessation" to LINEAR
+ERRORS = {"steady": MONTE_CARLO, "start-up": MONTE_CARLO, "cessation": MONTE_CARLO}
 SIGMA_S_P = ("mu_s = sigma_s/P, sigma_s = |sigma*_ij| (mu = tau/P equals mu_s/sqrt(2) in GSH "
              "simple shear, not in the DEM, whose normal stresses differ)")
 
@@ -172,7 +181,8 @@ def predict_steady(fm: FittedMaterial, row: pd.Series) -> list[Prediction]:
     model = steady_model(rho, v_s, float(row["P"]) if pressure else None,
                          fm.rho_p or float(row["rho_p"]))
     return evaluate(fm, [rho], model, obs, str(row["run_id"]),
-                    "steady shear at pressure" if pressure else "steady shear")
+                    "steady shear at pressure" if pressure else "steady shear",
+                    errors=ERRORS["steady"])
 
 
 def predict_transient(fm: FittedMaterial, g: pd.DataFrame,
@@ -200,7 +210,7 @@ def predict_transient(fm: FittedMaterial, g: pd.DataFrame,
            Observed("mu_s", "", SIGMA_S_P, mu, np.abs(mu) * np.hypot(eS / S, eP / P), eps,
                     "eps_s")]
     return evaluate(fm, [rho], transient_model(rho, v_s, eps, float(P[0])), obs, run_id,
-                    "start-up transient")
+                    "start-up transient", errors=ERRORS["start-up"])
 
 
 def predict_cessation(fm: FittedMaterial, g: pd.DataFrame,
@@ -226,7 +236,8 @@ def predict_cessation(fm: FittedMaterial, g: pd.DataFrame,
     obs = [Observed("T_k", "m^2/s^2", "velocity variance per unit mass", tk, tk * rel, t, "t_s"),
            Observed("T_k_ratio", "", ratio_note, tk / tk_ss,
                     tk / tk_ss * math.hypot(rel, tk_ss_rel), t, "t_s")]
-    return evaluate(fm, [rho], cessation_model(rho, v_s0, t), obs, run_id, "cessation")
+    return evaluate(fm, [rho], cessation_model(rho, v_s0, t), obs, run_id, "cessation",
+                    errors=ERRORS["cessation"])
 
 
 def predict_tapping(g: pd.DataFrame) -> list[Prediction]:
@@ -261,6 +272,6 @@ def predict_tables(fm: FittedMaterial, tables: dict[str, pd.DataFrame | None],
     return out
 
 
-__all__ = ["SIGMA_S_P", "TAPPING_REASON", "cessation_model", "density_at_pressure",
-           "predict_cessation", "predict_steady", "predict_tables", "predict_tapping",
-           "predict_transient", "steady_model", "transient_model"]
+__all__ = ["ERRORS", "LINEAR", "MONTE_CARLO", "SIGMA_S_P", "TAPPING_REASON", "cessation_model",
+           "density_at_pressure", "predict_cessation", "predict_steady", "predict_tables",
+           "predict_tapping", "predict_transient", "steady_model", "transient_model"]

@@ -10,13 +10,26 @@ integrated or evaluated by ``gsh_model``). :func:`evaluate` calls it
   :meth:`~comparisons.fitted_material.FittedMaterial.variants`): a quantity that moves by
   more than :data:`SENSITIVITY` of the DEM error at any point is **not predicted**, and the
   row names the coefficient(s) and the run that would determine them;
-* twice per determined coefficient, moved by -+ one standard error: the predictive error,
-  ``sigma_GSH = sqrt(sum_k ((g(c_k + e_k) - g(c_k - e_k)) / 2)^2)`` (linearised, the
-  coefficients' errors taken as independent, as the identifiability table gives them).
+* for the predictive error, either (``errors=LINEAR``) twice per determined coefficient,
+  moved by -+ one standard error: ``sigma_GSH = sqrt(sum_k ((g(c_k + e_k) - g(c_k - e_k)) /
+  2)^2)`` (linearised, the coefficients' errors taken as independent, as the identifiability
+  table gives them); or (``errors=MONTE_CARLO``) once per sample of the determined
+  coefficients drawn from their normal errors (:data:`MC_SAMPLES` of them, a generator seeded
+  with :data:`MC_SEED`; a draw that breaks the Material's own checks is rejected and
+  replaced, one the model cannot evaluate counts as failed, both counted in the row):
+  ``sigma_GSH`` is the samples' standard deviation. The linearised error understates the
+  spread of a prediction that is not linear in the coefficients over their errors: where a
+  fitted value lands near an extremum (``mu1`` of ``u_c / Delta_c`` near the convexity
+  limit) the central differences nearly cancel (2-sigma coverage 85 % against 99 % for
+  Monte Carlo, ``tests/test_predict_mc.py``).
 
 Then ``z = (DEM - GSH) / hypot(DEM error, sigma_GSH)`` per point. For a time series the
 prediction error is common to all points (one material), so the per-point ``z`` are
 correlated; the row gives their rms and largest ``|z|`` as a measure, not a chi-square test.
+Each prediction keeps the deviations its error is made of (``gsh_dev``: per coefficient, or
+per Monte-Carlo sample, the same draws for every run), so that a chi-square over several
+points and runs can use their joint covariance (:mod:`comparisons.claims_stats`), and says
+which method gave its error (``error_method``).
 
 >>> import numpy as np
 >>> from comparisons.fitted_material import FittedMaterial
@@ -31,10 +44,12 @@ correlated; the row gives their rms and largest ``|z|`` as a measure, not a chi-
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
+
+from gsh_model.material import MaterialError
 
 from .fitted_material import FittedMaterial
 
@@ -47,6 +62,23 @@ SENSITIVITY = 0.1
 #: controls it, however little it moves in absolute terms
 ELASTICITY = 0.05
 PREDICTED, NOT_PREDICTED = "predicted", "not predicted"
+#: the two ways to a predictive error (module docstring)
+LINEAR, MONTE_CARLO = "linearised", "monte carlo"
+#: samples of the determined coefficients per Monte-Carlo error: the relative error of a
+#: sample standard deviation is ``1/sqrt(2 (n - 1))``, 9 % at 64
+MC_SAMPLES = 64
+#: the seed of the Monte-Carlo generator; every evaluation draws the same samples (common
+#: random numbers: the predictions of several runs share them, so their joint covariance is
+#: the samples' covariance)
+MC_SEED = 2017
+#: the least fraction of :data:`MC_SAMPLES` that must be usable (accepted by the Material's
+#: checks and evaluable by the model) for a Monte-Carlo error; below it the linearised error
+#: is used and the row says why
+MC_MIN_USABLE = 0.75
+#: draws per wanted sample at most: a draw the Material's checks reject (e.g. ``rho_lp`` above
+#: ``rho_cp`` where ``rho_lp`` is barely determined) is replaced by the next one, sampling the
+#: normal errors truncated to valid materials
+MC_MAX_DRAWS = 8
 
 Model = Callable[[Any], dict[str, np.ndarray]]
 
@@ -94,6 +126,12 @@ class Prediction:
     x: np.ndarray | None = None
     x_name: str = ""
     info: dict[str, Any] = field(default_factory=dict)
+    #: how ``gsh_err`` was made (:data:`LINEAR` or :data:`MONTE_CARLO`, with its counts)
+    error_method: str = ""
+    #: the deviations ``gsh_err`` is made of: per label (a coefficient, or a Monte-Carlo
+    #: sample), one array like ``gsh``; ``gsh_err^2`` is the sum of their squares, the
+    #: covariance of two points (of one run or of several) the sum of their products
+    gsh_dev: dict[str, np.ndarray] | None = None
 
     @property
     def z(self) -> np.ndarray | None:
@@ -111,6 +149,8 @@ class Prediction:
                                "quantity": self.quantity, "units": self.units,
                                "convention": self.convention, "status": self.status,
                                "reason": self.reason, **self.info}
+        if self.error_method:
+            out["error_method"] = self.error_method
         z = self.z
         if self.is_series:
             out.update(n_points=len(self.x), x=self.x_name)
@@ -151,10 +191,91 @@ def _moves(alt: np.ndarray, base: np.ndarray, dem_err: np.ndarray, step: float) 
     return bool(np.any(absolute | relative))
 
 
+Errors = tuple[dict[str, np.ndarray], dict[str, dict[str, np.ndarray]], str]
+
+
+def _linear(fm: FittedMaterial, rhos: list[float], model: Model, base: dict[str, np.ndarray],
+            quantities: list[str]) -> Errors:
+    """Variance and deviations per quantity from -+ one standard error of each determined
+    coefficient (a one-sided difference where one side cannot be evaluated; infinite where
+    neither can)."""
+    var = {q: np.zeros_like(base[q]) for q in quantities}
+    dev: dict[str, dict[str, np.ndarray]] = {q: {} for q in quantities}
+    for name in fm.determined:
+        up = _safe(model, lambda name=name: fm.shifted(name, +1.0).material(rhos))
+        dn = _safe(model, lambda name=name: fm.shifted(name, -1.0).material(rhos))
+        for q in quantities:
+            if isinstance(up, str) and isinstance(dn, str):
+                var[q] = var[q] + np.inf
+                continue
+            if isinstance(up, str) or isinstance(dn, str):  # one-sided
+                other = dn if isinstance(up, str) else up
+                d = other[q] - base[q]
+            else:
+                d = (up[q] - dn[q]) / 2.0
+            dev[q][name] = d
+            var[q] = var[q] + d**2
+    return var, dev, (f"{LINEAR}: -+1 sigma central differences of {len(fm.determined)} "
+                      "coefficient(s), taken as independent")
+
+
+def _monte_carlo(fm: FittedMaterial, rhos: list[float], model: Model,
+                 base: dict[str, np.ndarray], quantities: list[str], n_samples: int,
+                 seed: int) -> Errors | str:
+    """Variance (the samples' variance) and deviations per quantity from ``n_samples``
+    accepted draws of the determined coefficients from their independent normal errors
+    (rejection sampling: a draw that breaks the Material's own checks is rejected and the
+    next one taken, at most :data:`MC_MAX_DRAWS` times ``n_samples`` draws); the reason why
+    not where fewer than :data:`MC_MIN_USABLE` of ``n_samples`` are usable."""
+    names = fm.determined
+    draws = np.random.default_rng(seed).standard_normal((MC_MAX_DRAWS * n_samples,
+                                                         len(names)))
+    samples: dict[str, list[np.ndarray]] = {q: [] for q in quantities}
+    labels, accepted, rejected, failed = [], 0, 0, 0
+    for k, row in enumerate(draws):
+        if accepted == n_samples:
+            break
+        vals = dict(fm.values)
+        for name, u in zip(names, row, strict=True):
+            vals[name] = vals[name] + u * fm.errors[name]
+        try:
+            material = replace(fm, values=vals).material(rhos)
+        except MaterialError:
+            rejected += 1
+            continue
+        accepted += 1
+        out = _safe(model, lambda material=material: material)
+        if isinstance(out, str) or not all(np.all(np.isfinite(out[q])) and
+                                           out[q].shape == base[q].shape for q in quantities):
+            failed += 1
+            continue
+        labels.append(f"mc{k}")
+        for q in quantities:
+            samples[q].append(out[q])
+    counts = (f"{accepted} samples of {len(names)} coefficient(s) (seed {seed}; "
+              f"{rejected} draws rejected by the Material's checks), {failed} of them not "
+              "evaluable")
+    if len(labels) < max(MC_MIN_USABLE * n_samples, 2):
+        return f"{MONTE_CARLO} not usable: {counts}"
+    var, dev = {}, {}
+    for q in quantities:
+        a = np.array(samples[q])
+        d = (a - a.mean(axis=0)) / np.sqrt(len(a) - 1)
+        var[q] = np.sum(d**2, axis=0)
+        dev[q] = dict(zip(labels, d, strict=True))
+    return var, dev, f"{MONTE_CARLO}: sample sd of {len(labels)} of {counts}"
+
+
 def evaluate(fm: FittedMaterial, rhos: list[float], model: Model, observed: list[Observed],
-             run_id: str = "", protocol: str = "") -> list[Prediction]:
+             run_id: str = "", protocol: str = "", errors: str = LINEAR,
+             n_samples: int = MC_SAMPLES, seed: int = MC_SEED) -> list[Prediction]:
     """Every quantity of ``observed`` predicted by ``model`` (module docstring); ``rhos``: the
-    densities (kg/m^3) the model visits, which the placeholder window must hold."""
+    densities (kg/m^3) the model visits, which the placeholder window must hold; ``errors``:
+    :data:`LINEAR` or :data:`MONTE_CARLO` (``n_samples`` draws, generator seeded with
+    ``seed``; the linearised error where too few samples are usable, and the row says so)."""
+    if errors not in (LINEAR, MONTE_CARLO):
+        raise ValueError(f"errors = {errors!r}: {LINEAR!r} or {MONTE_CARLO!r}")
+
     def pred(o: Observed, status: str, reason: str = "", **kw) -> Prediction:
         return Prediction(run_id, protocol, o.quantity, o.units, o.convention, status,
                           reason, dem=o.dem, dem_err=o.dem_err, x=o.x, x_name=o.x_name, **kw)
@@ -172,20 +293,15 @@ def evaluate(fm: FittedMaterial, rhos: list[float], model: Model, observed: list
                                                    o.dem_err, step)
             if moved and name not in sensitive[o.quantity]:
                 sensitive[o.quantity].append(name)
-    var = {o.quantity: np.zeros_like(base[o.quantity]) for o in observed}
-    for name in fm.determined:
-        up = _safe(model, lambda name=name: fm.shifted(name, +1.0).material(rhos))
-        dn = _safe(model, lambda name=name: fm.shifted(name, -1.0).material(rhos))
-        for o in observed:
-            q = o.quantity
-            if isinstance(up, str) and isinstance(dn, str):
-                var[q] = var[q] + np.inf
-                continue
-            if isinstance(up, str) or isinstance(dn, str):  # one-sided
-                other = dn if isinstance(up, str) else up
-                var[q] = var[q] + (other[q] - base[q]) ** 2
-            else:
-                var[q] = var[q] + ((up[q] - dn[q]) / 2.0) ** 2
+    quantities = [o.quantity for o in observed]
+    res = _monte_carlo(fm, rhos, model, base, quantities, n_samples, seed) \
+        if errors == MONTE_CARLO and fm.determined else None
+    if res is None or isinstance(res, str):
+        var, dev, method = _linear(fm, rhos, model, base, quantities)
+        if isinstance(res, str):
+            method = f"{method} ({res})"
+    else:
+        var, dev, method = res
     out = []
     for o in observed:
         names = sensitive[o.quantity]
@@ -198,9 +314,10 @@ def evaluate(fm: FittedMaterial, rhos: list[float], model: Model, observed: list
                             "error away from the fitted coefficients (no predictive error)"))
         else:
             out.append(pred(o, PREDICTED, gsh=base[o.quantity],
-                            gsh_err=np.sqrt(var[o.quantity])))
+                            gsh_err=np.sqrt(var[o.quantity]), error_method=method,
+                            gsh_dev=dev[o.quantity]))
     return out
 
 
-__all__ = ["FAILURES", "NOT_PREDICTED", "PREDICTED", "SENSITIVITY", "Observed", "Prediction",
-           "PredictionError", "evaluate"]
+__all__ = ["FAILURES", "LINEAR", "MC_SAMPLES", "MC_SEED", "MONTE_CARLO", "NOT_PREDICTED",
+           "PREDICTED", "SENSITIVITY", "Observed", "Prediction", "PredictionError", "evaluate"]
