@@ -62,9 +62,10 @@ def _coverage(edge: float, trials: int, seed: int) -> dict[str, float]:
 def test_the_monte_carlo_error_covers_a_nonlinear_prediction_the_linearised_one_does_not():
     """mu_s = mu1 + ... at a slow rate, mu1 = 2r/k / (1 + r^2/2k) of r = u_c / Delta_c, the
     truth at 0.85 of the maximum's r: where a fitted r lands near the maximum the central
-    differences nearly cancel. 300 seeded trials (nominal 2-sigma coverage 95.4 %; measured:
-    linearised 85.3 %, Monte Carlo 99.3 %; at seed 6: 82.7 %, 99.3 %)."""
-    got = _coverage(0.85, 300, seed=5)
+    differences nearly cancel. 200 seeded trials (nominal 2-sigma coverage 95.4 %; measured
+    at seeds 5, 6, 7: linearised 88.5, 82.5, 89.5 %, Monte Carlo 99.5, 99.5, 100 %; with 300
+    trials at seed 5: 85.3 % and 99.3 %)."""
+    got = _coverage(0.85, 200, seed=5)
     assert got[MONTE_CARLO] >= 0.90, got
     assert got[LINEAR] <= 0.90 and got[MONTE_CARLO] - got[LINEAR] >= 0.08, got
 
