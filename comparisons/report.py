@@ -13,7 +13,8 @@ BIC; failed fits keep their row with the error):
 * ``cooling``: the cessation exponent m per run (GSH / Haff: 2);
 * ``kinetic_pressure``: ``P / P_KT`` per run;
 * ``compaction``: inverse-log and GSH compaction per Gamma;
-* ``transients``: eq. 3b-6 per quasi-static run (lambda f, lambda1 f, Delta_c, u_c).
+* ``transients``: eq. 3b-6 per quasi-static run (lambda f, lambda1 f, Delta_c, u_c); the
+  summary adds the goodness of fit (``gof_F``, ``gof_p``: :func:`.transients.goodness_of_fit`).
 """
 
 from __future__ import annotations
@@ -205,6 +206,10 @@ def _transients(tr: pd.DataFrame, df: pd.DataFrame | None, out: Path, reports: d
          **{f"{k}_err": _value(r["fit"], k, True) for k in keys},
          "B_over_E": r["fit"].report["B_over_E"] if isinstance(r["fit"], FitResult) else None,
          "B_over_A": r["fit"].report["B_over_A"] if isinstance(r["fit"], FitResult) else None,
+         # the residuals against the fit's noise model (transients.goodness_of_fit): F per
+         # series (P, sigma_s) and its p-value
+         **{f"gof_{k}": (r["fit"].report["gof"][k] if isinstance(r["fit"], FitResult)
+                         and "gof" in r["fit"].report else None) for k in ("F", "p")},
          **{f"{k}_{end}": (r["fit"].intervals[k][i] if isinstance(r["fit"], FitResult)
                            and k in r["fit"].intervals else None)
             for k in ("B", "Delta_c") for i, end in enumerate(("lo", "hi"))}}

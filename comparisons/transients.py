@@ -75,6 +75,37 @@ def _derived(best: FitResult, logs: dict[str, str]) -> None:
         best.errors["log_L1"], best.errors["L_over_L1"] / best.params["L_over_L1"]))
 
 
+#: the effective number of independent terms per second difference in the variance of
+#: :func:`_noise`: for white noise the second differences are an MA(2) series
+#: (autocorrelations -2/3 and 1/6), whose sample variance varies 35/18 times as much as that
+#: of as many independent terms
+NOISE_DOF_PER_POINT = 18.0 / 35.0
+
+
+def goodness_of_fit(scales: list[float], n: int, k: int) -> dict[str, object]:
+    """Whether the residuals of a 3b-6 fit are consistent with its noise model (white noise at
+    the level of :func:`_noise`), from the fit with the model-free errors: per series (``P``,
+    ``sigma_s``) the residual variance per degree of freedom over the noise variance,
+    ``F = scale^2`` (``scale`` as :func:`fit_transient_gsh` rescales by), against
+    ``F(n - k/2, (n - 2) NOISE_DOF_PER_POINT)`` (both variances estimated), upper tail: a
+    misfit makes the residuals larger than the noise. ``p`` is the smaller tail probability
+    times 2 (Bonferroni over the two series).
+
+    >>> g = goodness_of_fit([1.0, 1.02], 120, 5)
+    >>> round(g["p"], 2), goodness_of_fit([1.0, 1.6], 120, 5)["p"] < 1e-3
+    (0.88, True)
+    """
+    from scipy.stats import f as f_dist
+
+    dof = (n - k / 2.0, (n - 2) * NOISE_DOF_PER_POINT)
+    F = [float(x) ** 2 for x in scales]
+    p = [float(f_dist.sf(v, *dof)) for v in F]
+    return {"F": F, "p_series": p, "dof": [float(d) for d in dof],
+            "p": min(1.0, 2.0 * min(p)), "series": ["P", "sigma_s"],
+            "test": "F = residual variance / model-free noise variance per series, upper "
+                    "tail, Bonferroni over 2"}
+
+
 #: the parameters of the 3b-6 fit that get a profile-likelihood interval, the two whose
 #: linearised 2-sigma intervals covered least (Delta_c 83 %, B 87 % in 30 trials on transients
 #: integrated by gsh_model, with the former noise estimate); with the profile, 60 trials give
@@ -125,6 +156,7 @@ def fit_transient_gsh(eps_s, P, sigma_s, b_over_a: float = B_OVER_A_PAPER,
                         names=list(best.params), bounds=bounds, absolute_sigma=True,
                         label=label)
         best.report["noise_rescaled"] = scales
+        best.report["gof"] = goodness_of_fit(scales, n, k)
     if intervals:
         for log_name, name in PROFILED.items():
             lo, hi = profile_interval(model, x, y, err, best, log_name, bounds=bounds)
