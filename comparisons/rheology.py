@@ -137,10 +137,11 @@ def density_independence(per_phi: list[dict[str, object]], name: str) -> dict[st
 
 
 def fit_mu_hat(df: pd.DataFrame, per_phi: list[dict[str, object]],
-               decimals: int = 2) -> FitResult | FitError:
+               decimals: int = 2, absolute_sigma: bool = False) -> FitResult | FitError:
     """eq. gsh-mu across all runs: ``mu_s = sigma_s / P = mu1 + (mu2 - mu1) I_hat`` with
     ``I_hat = e_p(phi) v_s^2 / P`` from each phi's eq.-27 fit (runs at a phi without one are
-    left out)."""
+    left out). ``absolute_sigma``: trust ``mu_s_err`` as given (else the covariance is scaled
+    by the reduced chi-square; the values and the AIC are the same)."""
     e_p = {r["phi"]: r["pressure"].params["e_p"] for r in per_phi
            if isinstance(r["pressure"], FitResult)}
     key = _phi_key(df, decimals)
@@ -152,8 +153,8 @@ def fit_mu_hat(df: pd.DataFrame, per_phi: list[dict[str, object]],
     y = g["mu_s"].to_numpy()
     ye = g["mu_s_err"].to_numpy() if "mu_s_err" in g else g["mu_err"].to_numpy() * np.sqrt(2)
     r = _fit_or_error(gsh_mu_of_Ihat, i_hat, y, ye, p0=[float(y.min()), float(y.max())],
-                      names=["mu1", "mu2"], bounds=([0, 0], [5, 10]), absolute_sigma=False,
-                      label="mu_s=mu1+(mu2-mu1) I_hat")
+                      names=["mu1", "mu2"], bounds=([0, 0], [5, 10]),
+                      absolute_sigma=absolute_sigma, label="mu_s=mu1+(mu2-mu1) I_hat")
     if isinstance(r, FitResult):
         r.report["I_hat"] = i_hat.tolist()
         r.report["convention"] = "mu_s = sigma_s/P"
@@ -161,12 +162,14 @@ def fit_mu_hat(df: pd.DataFrame, per_phi: list[dict[str, object]],
     return r
 
 
-def fit_mu_I_on_mu_s(df: pd.DataFrame, run_ids: list[str]) -> FitResult | FitError:
+def fit_mu_I_on_mu_s(df: pd.DataFrame, run_ids: list[str],
+                     absolute_sigma: bool = False) -> FitResult | FitError:
     """The mu(I) law on the same runs and the same column (``mu_s = sigma_s / P``) as the
-    gsh-mu fit in I_hat, so that the two can be compared by AIC."""
+    gsh-mu fit in I_hat, so that the two can be compared by AIC (``absolute_sigma`` as
+    :func:`fit_mu_hat`'s)."""
     g = df[df["run_id"].isin(run_ids)]
     x, y = g["I"].to_numpy(), g["mu_s"].to_numpy()
     return _fit_or_error(mu_of_I, x, y, g["mu_s_err"].to_numpy(),
                          p0=[float(y.min()), float(y.max()) + 0.1, float(np.median(x))],
                          names=["mu1", "mu2", "I0"], bounds=([0, 0, 1e-8], [3, 5, 100]),
-                         absolute_sigma=False, label="mu_s=mu(I)")
+                         absolute_sigma=absolute_sigma, label="mu_s=mu(I)")

@@ -151,19 +151,18 @@ def test_verdicts_name_numbers_and_missing_runs(fitted):
     v = {x["claim"]: x for x in verdicts(summary, tables["results"], preds, held["results"], fm)}
     # the generating law is GSH: eq. 27 predicts the held-out rate at phi 0.6 within errors
     assert v["eq. 27"]["status"] == "holds", v["eq. 27"]
-    assert "mean z^2 eq. 27" in v["eq. 27"]["verdict"]
+    assert "eq. 27 chi2/dof = " in v["eq. 27"]["verdict"]
     assert v["Haff cooling"]["status"] == "holds", v["Haff cooling"]
+    assert v["3b-6 approach"]["status"] == "holds", v["3b-6 approach"]
+    assert v["T_k ~ T_g^2"]["status"] == "holds", v["T_k ~ T_g^2"]
     assert v["compaction"]["verdict"].endswith("(the dose per tap is not a material "
                                                "coefficient)")
-    # the held-out runs lie at one phi each, where mu(I) and GSH in I both fit; with the AIC
-    # made decisively against gsh-mu the claim fails, whichever law predicts within errors
-    mh = summary["rheology"]["mu_hat"]
-    against = {**summary, "rheology": {**summary["rheology"], "mu_hat": {
-        **mh, "aic_gsh_I_hat": mh["aic_mu_I"] + 30.0}}}
-    w = {x["claim"]: x for x in verdicts(against, tables["results"], preds, held["results"], fm)}
-    m = w["mu(I_hat) vs mu(I)"]
-    assert m["status"] == ("fails" if "mu(I) has the smaller" in m["verdict"] else
-                           "undecided"), m
+    # this material's mu1 = pi_c/P_c depends on the density (f(rho) does): one gsh-mu across
+    # the three fitted phi is inconsistent with the fitted runs' mu_s = sigma_s/P, and the
+    # claim fails on them whatever the two held-out runs at phi 0.6 say
+    m = v["mu(I_hat) vs mu(I)"]
+    assert m["status"] == "fails" and "on the 15 fitted runs: gsh-mu in I_hat chi2/dof" in \
+        m["verdict"], m
     # an exponent the harness did not validate decides nothing (it was 'holds')
     from comparisons.claims import haff
     unvalidated = {"cooling": [{"m_estimate": 1.4, "m": None, "m_verdict": "cannot decide",
