@@ -27,11 +27,13 @@ from .predict_unscored import NO_DEM_ERROR
 #: the statuses with a GSH value to show beside the DEM's (with a z, or without one)
 COMPARED = (PREDICTED, NO_DEM_ERROR)
 
-#: ``material``: the file that predicted the row (tapping beside a fit of several flows: the
-#: fit's ``fits.json``, whose compaction was fitted once for all flows)
+#: ``error_method``: how ``gsh_err`` was made (Monte Carlo or linearised,
+#: :func:`comparisons.predict_eval.evaluate`); ``material``: the file that predicted the row
+#: (tapping beside a fit of several flows: the fit's ``fits.json``, whose compaction was
+#: fitted once for all flows)
 COLUMNS = ["run_id", "protocol", "in_fit", "quantity", "units", "convention", "status", "gsh",
            "gsh_err", "dem", "dem_err", "z", "x", "n_points", "z_rms", "z_max", "reason",
-           "material"]
+           "material", "error_method"]
 
 
 def prediction_table(preds: list[Prediction]) -> pd.DataFrame:

@@ -16,7 +16,7 @@ there among the rows not predicted, with this reason, and a held-out run lacking
 
 from __future__ import annotations
 
-from dataclasses import replace
+from dataclasses import fields, replace
 from typing import Any
 
 import numpy as np
@@ -72,8 +72,9 @@ def unscored(p: Prediction) -> Prediction:
     reason = (f"no DEM error: the DEM gives no standard error for {p.quantity}{where} "
               "(missing, zero or not finite), so GSH and DEM are compared without a z; not "
               "counted in the verdicts")
-    return Unscored(p.run_id, p.protocol, p.quantity, p.units, p.convention, NO_DEM_ERROR,
-                    reason, p.gsh, p.gsh_err, p.dem, p.dem_err, p.x, p.x_name, dict(p.info))
+    values = {f.name: getattr(p, f.name) for f in fields(p)}
+    values.update(status=NO_DEM_ERROR, reason=reason, info=dict(p.info))
+    return Unscored(**values)
 
 
 def scored_rows(results: pd.DataFrame | None) -> pd.DataFrame | None:
