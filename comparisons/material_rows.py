@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import math
 
-from gsh_model.material import B_OVER_A_PAPER, B_shape
+from gsh_model.material import B_OVER_A_PAPER, B_shape, rho_bar_of
 
 from .averaging import WeightedMean, wmean
 from .material_gauge import elsewhere, split
@@ -73,10 +73,16 @@ def b0_row(tr: list[dict], lp: Parameter, cp: Parameter, dens: float | None) -> 
         return wmean([t["B"] / s for t, s in zip(tr, shapes, strict=True)],
                      [t["B_err"] / s for t, s in zip(tr, shapes, strict=True)])
 
+    bar = rho_bar_of(lp.value, cp.value)
+    outside = [t["phi"] for t, rho in zip(tr, rhos, strict=True) if not bar < rho < cp.value]
+    if outside:  # B_shape is not real there (a negative base to the power 0.15)
+        return Parameter("B0", NOT_DETERMINED, "Pa", note=(
+            "the transients' density (phi " + ", ".join(f"{x:.4g}" for x in outside) +
+            f") lies outside rho_bar < rho < rho_cp of the tapping fit (phi {bar / dens:.4g}"
+            f" to {cp.value / dens:.4g}), where B(rho) = B0 B_shape is not real; tapping "
+            "runs that start looser (phi_bar lower) or transients inside the window would "
+            "determine B0"))
     shapes = [B_shape(rho, lp.value, cp.value) for rho in rhos]
-    if not all(math.isfinite(s) and s > 0 for s in shapes):
-        return Parameter("B0", NOT_DETERMINED, "Pa", note="the transients' density lies "
-                         "outside rho_bar < rho < rho_cp of the tapping fit")
     m = mean(lp.value, cp.value)
     # the shape's error, from rho_lp and rho_cp (taken as independent), moves every run alike
     h_lp, h_cp = 1e-6 * lp.value, 1e-6 * cp.value

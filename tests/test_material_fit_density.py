@@ -279,3 +279,27 @@ def test_each_flow_of_a_sweep_gets_the_tapping(sweep, tmp_path):
     assert "fitted once for every flow" in a["parameters"]["rho_cp"]["observable"]
     assert b["material"]["rho_cp"] == pytest.approx(0.63 * RHO_P)
     assert "fitted once" not in b["parameters"]["rho_cp"]["observable"]
+
+
+def test_a_transient_below_the_tapping_window_leaves_B0_not_determined(sweep, tmp_path):
+    """A flow whose transients lie below rho_bar of the tapping fit (the sweep's tapping
+    compacts from looser to denser than this flow): B(rho) = B0 B_shape is not real there
+    (eq. 2b-4: a negative base to the power 0.15), so B0 is not determined, with the window
+    named; the material is still written (the demo sweep crashed here with a TypeError on a
+    complex B_shape)."""
+    summary, out = sweep
+    flow = {k: v for k, v in _pick(summary, ("tr",), ("c",)).items() if k != "compaction"}
+    tap = dict(summary["compaction"][0])
+    from gsh_model.material import rho_bar_of
+
+    below = rho_bar_of(tap["phi_lp"], tap["phi_cp"]) - 0.01  # packing fractions
+    low = [dict(t, phi=below) for t in flow["transients"]]
+    whole = {"compaction": [tap], "flows": {"a-walls": dict(flow, transients=low)}}
+    (tmp_path / "a-walls").mkdir()
+    (tmp_path / "a-walls" / "results.csv").write_text((out / "results.csv").read_text())
+    write_materials(whole, tmp_path)
+    data = tomllib.loads((tmp_path / "a-walls" / "material.toml").read_text())
+    b0 = data["parameters"]["B0"]
+    assert b0["status"] == "not determined" and "B0" not in data["material"]
+    assert "outside rho_bar < rho < rho_cp" in b0["needs"] and "not real" in b0["needs"]
+    assert data["parameters"]["rho_cp"]["status"] == DETERMINED
