@@ -56,9 +56,10 @@ def density_rows(taps: list[dict], dens: float | None, shared: bool) -> dict[str
 
 
 def b0_row(tr: list[dict], lp: Parameter, cp: Parameter, dens: float | None) -> Parameter:
-    """``B0``: the weighted mean of ``B / B_shape(rho)`` over the transients (any density),
-    the shape's error (from ``rho_lp``, ``rho_cp``, common to every run) added to that of
-    the mean."""
+    """``B0``: the weighted mean of ``B / B_shape(rho)`` over the transients (any density
+    inside the tapping fit's window ``rho_bar < rho < rho_cp``; those outside are left out
+    and named, B_shape being complex there), the shape's error (from ``rho_lp``, ``rho_cp``,
+    common to every run) added to that of the mean."""
     if not tr:
         return Parameter("B0", NOT_DETERMINED, "Pa", note=(
             "start-up transients (kind shear with transients) at I <= 0.02"))
@@ -66,6 +67,20 @@ def b0_row(tr: list[dict], lp: Parameter, cp: Parameter, dens: float | None) -> 
         return Parameter("B0", NOT_DETERMINED, "Pa", note=(
             "tapping runs that determine rho_lp and rho_cp (rho_bar, rho_cp of B(rho)); the "
             f"transients alone give B = {tr[0]['B']:.4g} Pa at phi {tr[0]['phi']:.4g}"))
+    bar = rho_bar_of(lp.value, cp.value)
+    inside = [t for t in tr if bar < t["phi"] * dens < cp.value]
+    outside = [t["phi"] for t in tr if not bar < t["phi"] * dens < cp.value]
+    window = (f"rho_bar < rho < rho_cp of the tapping fit (phi {bar / dens:.4g} to "
+              f"{cp.value / dens:.4g}), where B(rho) = B0 B_shape is not real (a negative "
+              "base to the power 0.15)")
+    if not inside:
+        return Parameter("B0", NOT_DETERMINED, "Pa", note=(
+            "the transients' density (phi " + ", ".join(f"{x:.4g}" for x in outside) +
+            f") lies outside {window}; tapping runs that start looser (phi_bar lower) or "
+            "transients inside the window would determine B0"))
+    left_out = ("" if not outside else "transient(s) at phi " +
+                ", ".join(f"{x:.4g}" for x in outside) + f" left out: outside {window}")
+    tr = inside
     rhos = [t["phi"] * dens for t in tr]
 
     def mean(lp_v: float, cp_v: float) -> WeightedMean:
@@ -73,15 +88,6 @@ def b0_row(tr: list[dict], lp: Parameter, cp: Parameter, dens: float | None) -> 
         return wmean([t["B"] / s for t, s in zip(tr, shapes, strict=True)],
                      [t["B_err"] / s for t, s in zip(tr, shapes, strict=True)])
 
-    bar = rho_bar_of(lp.value, cp.value)
-    outside = [t["phi"] for t, rho in zip(tr, rhos, strict=True) if not bar < rho < cp.value]
-    if outside:  # B_shape is not real there (a negative base to the power 0.15)
-        return Parameter("B0", NOT_DETERMINED, "Pa", note=(
-            "the transients' density (phi " + ", ".join(f"{x:.4g}" for x in outside) +
-            f") lies outside rho_bar < rho < rho_cp of the tapping fit (phi {bar / dens:.4g}"
-            f" to {cp.value / dens:.4g}), where B(rho) = B0 B_shape is not real; tapping "
-            "runs that start looser (phi_bar lower) or transients inside the window would "
-            "determine B0"))
     shapes = [B_shape(rho, lp.value, cp.value) for rho in rhos]
     m = mean(lp.value, cp.value)
     # the shape's error, from rho_lp and rho_cp (taken as independent), moves every run alike
@@ -94,7 +100,7 @@ def b0_row(tr: list[dict], lp: Parameter, cp: Parameter, dens: float | None) -> 
                              "B_shape(rho; rho_lp, rho_cp) from tapping",
                   note=join_notes("the error includes rho_lp's and rho_cp's (as independent); "
                              f"B/A = {B_OVER_A_PAPER:.4g} assumed by the 3b-6 fit",
-                             m.note("runs (of B / B_shape)")))
+                             m.note("runs (of B / B_shape)"), left_out))
     t0 = tr[0]
     if len(tr) == 1 and finite(t0.get("B_lo")) and shape_err < 0.1 * m.error:
         p.low, p.high = t0["B_lo"] / shapes[0], t0["B_hi"] / shapes[0]

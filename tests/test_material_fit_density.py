@@ -303,3 +303,26 @@ def test_a_transient_below_the_tapping_window_leaves_B0_not_determined(sweep, tm
     assert b0["status"] == "not determined" and "B0" not in data["material"]
     assert "outside rho_bar < rho < rho_cp" in b0["needs"] and "not real" in b0["needs"]
     assert data["parameters"]["rho_cp"]["status"] == DETERMINED
+
+
+def test_transients_outside_the_tapping_window_are_left_out_of_B0_and_named(sweep, tmp_path):
+    """Of two transients, one below rho_bar: B0 comes from the other alone (the same value as
+    a flow with only that one), and the note names the one left out."""
+    summary, out = sweep
+    from gsh_model.material import rho_bar_of
+
+    flow = {k: v for k, v in _pick(summary, ("tr",), ("c",)).items() if k != "compaction"}
+    tap = dict(summary["compaction"][0])
+    good = flow["transients"][0]
+    bad = dict(good, phi=rho_bar_of(tap["phi_lp"], tap["phi_cp"]) - 0.01)
+    for name in ("both", "one"):
+        (tmp_path / name).mkdir()
+        (tmp_path / name / "results.csv").write_text((out / "results.csv").read_text())
+    write_materials({"compaction": [tap], "flows": {"both": dict(flow, transients=[good, bad]),
+                                                    "one": dict(flow, transients=[good])}},
+                    tmp_path)
+    both, one = (tomllib.loads((tmp_path / n / "material.toml").read_text())
+                 for n in ("both", "one"))
+    assert both["parameters"]["B0"]["status"] == DETERMINED
+    assert both["material"]["B0"] == pytest.approx(one["material"]["B0"], rel=1e-12)
+    assert f"transient(s) at phi {bad['phi']:.4g} left out" in both["parameters"]["B0"]["note"]
