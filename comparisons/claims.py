@@ -177,7 +177,8 @@ def density_independent(summary: dict | None) -> dict[str, str]:
 def approach_3b6(summary: dict | None, fm: Any, preds: list[Prediction]) -> dict[str, str]:
     """eq. 3b-6: each fitted transient's residuals against its noise model (the fit's
     goodness of fit, :func:`comparisons.transients.goodness_of_fit`: one inconsistent fit
-    fails the claim); lambda f and lambda1 f per fitted transient (one material constant?);
+    fails the claim, one whose snapshot noise is not white cannot decide); lambda f and
+    lambda1 f per fitted transient (one material constant?);
     the material's u_c/Delta_c against the convexity limit sqrt(2 B/A); the held-out
     transients' sigma_s/P(eps_s) (chi-square)."""
     tr = [t for t in (summary or {}).get("transients") or [] if t.get("lambda_f")]
@@ -185,8 +186,12 @@ def approach_3b6(summary: dict | None, fm: Any, preds: list[Prediction]) -> dict
     if not tr:
         return claim("3b-6 approach", TOO_LITTLE, "no fitted transient; held-out sigma_s/P: "
                      + held_text, "start-up transients (shear from rest) at I <= 0.02")
-    parts, bad, unknown = [], [], []
+    parts, bad, unknown, undecidable = [], [], [], []
     for t in tr:
+        if t.get("gof_undecidable"):
+            undecidable.append(str(t.get("run_id")))
+            parts.append(f"3b-6 fit of run {t.get('run_id')}: {t['gof_undecidable']}")
+            continue
         if t.get("gof_p") is None:
             unknown.append(str(t.get("run_id")))
             continue
@@ -218,8 +223,11 @@ def approach_3b6(summary: dict | None, fm: Any, preds: list[Prediction]) -> dict
                     f"its noise model (p < {P_FAIL:g})")
     if c_held is not None and c_held.fails:
         verdict += f"; fails: the held-out transients (p < {P_FAIL:g})"
+    if undecidable:
+        verdict += (f"; the goodness of fit of run(s) {', '.join(undecidable)} cannot decide "
+                    "(correlated snapshot noise)")
     status = FAILS if bad or (c_held is not None and c_held.fails) else (
-        HOLDS if c_held is not None and not unknown else UNDECIDED)
+        HOLDS if c_held is not None and not unknown and not undecidable else UNDECIDED)
     return claim("3b-6 approach", status, verdict,
                  "" if c_held is not None else
                  "a held-out start-up transient (held_out = true, I <= 0.02)")

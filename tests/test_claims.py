@@ -150,6 +150,42 @@ def test_a_3b6_fit_inconsistent_with_its_noise_model_fails_the_claim():
     assert old["status"] == "undecided" and "no goodness of fit" in old["verdict"], old
 
 
+def test_a_3b6_goodness_of_fit_on_correlated_noise_cannot_decide():
+    """Snapshot noise correlated over several snapshots (as the DEM's: the demo's transients
+    have lag-4/lag-1 noise ratios 1.3-5 in their steady halves) makes F large for the right
+    model, since the lag-1 noise estimate misses the correlated part. A gsh_model transient
+    with AR(1) noise (rho = 0.8) is flagged: p is None, the claim undecided, not failed.
+    The white-noise side (the threshold's calibration): of 400 seeded white series of 60
+    points, at most 1.5 % exceed WHITE_RATIO_MAX (0.27 % expected at 3 sigma)."""
+    from comparisons.transients import WHITE_RATIO_MAX, noise_whiteness
+
+    g = transient_table(TRUE, "tr", 0.3, 0.0, 3)
+    eps = g["strain"].to_numpy() / np.sqrt(2.0)
+    rng = np.random.default_rng(11)
+
+    def ar1(n: int) -> np.ndarray:
+        e = np.empty(n)
+        e[0] = rng.normal()
+        for i in range(1, n):
+            e[i] = 0.8 * e[i - 1] + 0.6 * rng.normal()
+        return e
+
+    P = g["P"].to_numpy() * (1 + 0.01 * ar1(len(eps)))
+    S = g["sigma_s"].to_numpy() * (1 + 0.01 * ar1(len(eps)))
+    gof = fit_transient_gsh(eps, P, S, intervals=False).report["gof"]
+    assert gof["p"] is None and "correlated" in gof["undecidable"], gof
+    assert max(gof["whiteness"]) > WHITE_RATIO_MAX
+    white = [noise_whiteness(np.random.default_rng(s).normal(size=120)) for s in range(400)]
+    assert np.mean(np.asarray(white) > WHITE_RATIO_MAX) <= 0.015
+    # a white-noise transient is still tested (p finite)
+    assert _transient(0.0).report["gof"]["p"] is not None
+    row = {"run_id": "tr", "phi": 0.6, "lambda_f": 55.0, "lambda_f_err": 1.0,
+           "gof_F": gof["F"], "gof_p": None, "gof_undecidable": gof["undecidable"]}
+    held = [_pred("h", 0.5, "start-up transient", "mu_s", n=20)]
+    v = approach_3b6({"transients": [row]}, None, held)
+    assert v["status"] == "undecided" and "cannot decide" in v["verdict"], v
+
+
 def _fm(check_value: float) -> FittedMaterial:
     fm = FittedMaterial.from_values({"eta1": 0.0124, "R_T": 0.94}, {"eta1": 2.4e-4,
                                                                   "R_T": 3.3e-3},
