@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import math
 
-from gsh_model.material import B_OVER_A_PAPER, B_shape, rho_bar_of
+from gsh_model.material import B_OVER_A_PAPER, EXP_B, B_shape, rho_bar_of
 
 from .averaging import WeightedMean, wmean
 from .material_gauge import elsewhere, split
@@ -72,7 +72,7 @@ def b0_row(tr: list[dict], lp: Parameter, cp: Parameter, dens: float | None) -> 
     outside = [t["phi"] for t in tr if not bar < t["phi"] * dens < cp.value]
     window = (f"rho_bar < rho < rho_cp of the tapping fit (phi {bar / dens:.4g} to "
               f"{cp.value / dens:.4g}), where B(rho) = B0 B_shape is not real (a negative "
-              "base to the power 0.15)")
+              f"base to the power {EXP_B:g})")
     if not inside:
         return Parameter("B0", NOT_DETERMINED, "Pa", note=(
             "the transients' density (phi " + ", ".join(f"{x:.4g}" for x in outside) +

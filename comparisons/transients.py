@@ -86,6 +86,36 @@ def noise_whiteness(y) -> float:
     return float(np.std(dk, ddof=1)) / s1 if s1 > 0 else float("nan")
 
 
+#: the largest lag-1 residual correlation :func:`correlation_time` takes (tau <= 99)
+MAX_RESIDUAL_CORRELATION = 0.98
+
+
+def correlation_time(residuals) -> float:
+    """``tau = (1 + r1) / (1 - r1)``, ``r1`` the lag-1 autocorrelation of a fit's residuals
+    (clipped to ``[0,`` :data:`MAX_RESIDUAL_CORRELATION` ``]``): the factor by which
+    AR(1)-correlated noise inflates the variance of smooth parameters over white noise of
+    the same level. It measures any misfit as correlation too, so it errs towards larger
+    errors. Validated in tests/test_fits_gsh.py: on gsh_model transients with AR(1) noise
+    (r = 0.8, tau 9) the 2-sigma coverage of lambda1 f is 45 % without it, >= 90 % with it.
+
+    >>> rng = np.random.default_rng(0)
+    >>> round(correlation_time(rng.normal(size=4000)), 1)
+    1.0
+    >>> e = np.zeros(4000)
+    >>> for i in range(1, 4000):
+    ...     e[i] = 0.8 * e[i - 1] + rng.normal()
+    >>> 8.0 < correlation_time(e) < 11.0  # (1 + 0.8) / (1 - 0.8) = 9
+    True
+    """
+    r = np.asarray(residuals, dtype=float)
+    r = r - r.mean()
+    den = float(np.dot(r, r))
+    if len(r) < 3 or den <= 0:
+        return 1.0
+    r1 = min(max(float(np.dot(r[:-1], r[1:])) / den, 0.0), MAX_RESIDUAL_CORRELATION)
+    return (1.0 + r1) / (1.0 - r1)
+
+
 def _data(eps_s, P, sigma_s):
     eps = np.asarray(eps_s, dtype=float)
     P, sigma_s = np.asarray(P, dtype=float), np.asarray(sigma_s, dtype=float)
@@ -203,11 +233,16 @@ def fit_transient_gsh(eps_s, P, sigma_s, b_over_a: float = B_OVER_A_PAPER,
     if len(res) == 2 * n:
         k = len(starts[0])
         scales = [float(np.sqrt(np.sum(part**2) / (n - k / 2))) for part in (res[:n], res[n:])]
-        err = err * np.repeat(scales, n)
+        # snapshot noise correlated along the strain carries less information than as many
+        # independent points: each series' error grows by sqrt(tau), tau its residuals'
+        # AR(1) correlation time (:func:`correlation_time`; ~1 for white noise)
+        taus = [correlation_time(part) for part in (res[:n], res[n:])]
+        err = err * np.repeat(np.asarray(scales) * np.sqrt(taus), n)
         best = fit_best(model, x, y, err, starts=[list(best.params.values())],
                         names=list(best.params), bounds=bounds, absolute_sigma=True,
                         label=label)
         best.report["noise_rescaled"] = scales
+        best.report["noise_tau"] = taus
         best.report["gof"] = goodness_of_fit(
             scales, n, k, [noise_whiteness(P), noise_whiteness(sigma_s)])
     if intervals:

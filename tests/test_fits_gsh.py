@@ -215,6 +215,44 @@ def test_3b6_limits_and_recovery():
         0.2 * np.median([r.errors["Delta_c"] / r.params["Delta_c"] for r in fits])
 
 
+def test_3b6_errors_cover_under_correlated_snapshot_noise():
+    """DEM snapshot noise is correlated along the strain (the demo's transients: lag-4/lag-1
+    noise ratios 1.3-5); the fit's errors grow by sqrt(tau) of its residuals
+    (transients.correlation_time). On gsh_model transients with AR(1) noise (r = 0.8, 1 %,
+    120 points) over 40 seeded trials: lambda1 f, the best-determined rate, is covered at
+    2 sigma in >= 90 % (measured 98 % over 60 trials; 45 % with the white-noise errors, i.e.
+    the errors divided back by sqrt(tau)); the estimated tau is near the AR(1) one (9)."""
+    m = Material.default().replace(B0=1e6, lam=60.0, lam1=15.0, Delta_c=0.05)
+    cs = critical_state(m, 1500.0)
+    t_end = 8 / (m.lam1 * cs.f)
+    res = simulate_homogeneous(m, protocols.shear_rate(1.0), t_end,
+                               {"T_g": cs.f, "u_s": 0.0, "Delta": 0.3 * cs.Delta_c,
+                                "rho": 1500.0}, rtol=1e-10, t_eval=np.linspace(0, t_end, 120))
+    truth = m.lam1 * cs.f
+    rng = np.random.default_rng(100)
+
+    def ar1(n: int) -> np.ndarray:
+        e = np.empty(n)
+        e[0] = rng.normal()
+        for i in range(1, n):
+            e[i] = 0.8 * e[i - 1] + 0.6 * rng.normal()
+        return e
+
+    hit, hit_white, taus = [], [], []
+    for _ in range(40):
+        pn = res.P * (1 + 0.01 * ar1(res.t.size))
+        sn = res.sigma_s * (1 + 0.01 * ar1(res.t.size))
+        r = fit_transient_gsh(res.t, pn, sn, m.B_over_A, intervals=False)
+        z = abs(r.params["lambda1_f"] - truth) / r.errors["lambda1_f"]
+        tau = max(r.report["noise_tau"])
+        taus.append(tau)
+        hit.append(z < 2)
+        hit_white.append(z * np.sqrt(tau) < 2)
+    assert np.mean(hit) >= 0.9, np.mean(hit)
+    assert np.mean(hit_white) < 0.75, np.mean(hit_white)
+    assert 5.0 < np.median(taus) < 13.0, np.median(taus)
+
+
 def _eq27_table(rng, mu1_by_phi, mu2=0.9):
     rows = []
     v = np.array([1.0, 5.0, 20.0, 60.0, 120.0])
