@@ -21,7 +21,9 @@ from .claims_stats import (
     Chi2,
     aic_prefers,
     claim,
+    fit_cross_covariance,
     law_chi2,
+    laws_chi2,
 )
 from .fitting import FitResult
 from .gsh_laws import eq27_pressure, eq27_shear, gsh_mu_of_Ihat
@@ -126,11 +128,62 @@ def mu_ihat_vs_mu_i(summary: dict | None, train: pd.DataFrame | None,
     return claim(MU_CLAIM, status, verdict)
 
 
+def stress_correlation(table: pd.DataFrame) -> np.ndarray:
+    """Per run, the correlation of the DEM errors of P and sigma_s, from the error of their
+    ratio: ``var(ln mu_s) = var(ln sigma_s) + var(ln P) - 2 cov``, so ``rho = (r_S^2 + r_P^2 -
+    r_mu^2) / (2 r_S r_P)`` with ``r`` the relative errors (clipped to [-1, 1]); 0 where an
+    error is missing (and where ``mu_s_err`` was made from the other two as independent,
+    :func:`comparisons.columns.check`).
+
+    >>> t = pd.DataFrame({"P": [100.0, 100.0], "P_err": 1.0, "sigma_s": 50.0,
+    ...                   "sigma_s_err": 0.5, "mu_s": 0.5, "mu_s_err": [0.005 * 0.2**0.5,
+    ...                                                               np.nan]})
+    >>> stress_correlation(t).round(6).tolist()
+    [0.9, 0.0]
+    """
+    if not len(table) or "mu_s_err" not in table:
+        return np.zeros(len(table))
+    r = {c: (table[f"{c}_err"] / table[c].abs()).to_numpy(float) for c in ("P", "sigma_s",
+                                                                          "mu_s")}
+    with np.errstate(invalid="ignore", divide="ignore"):
+        rho = (r["sigma_s"] ** 2 + r["P"] ** 2 - r["mu_s"] ** 2) / (2 * r["sigma_s"] * r["P"])
+    return np.where(np.isfinite(rho), np.clip(rho, -1.0, 1.0), 0.0)
+
+
+def _stress_chi2(fits: tuple, laws: tuple, train: pd.DataFrame, g: pd.DataFrame) -> Chi2 | None:
+    """The chi-square of the held-out P and sigma_s of ``g`` against the two fitted laws
+    (``fits``: the P and the sigma_s fit of one phi, on ``train``'s runs there), with their
+    DEM errors correlated per run (:func:`stress_correlation`) and the two fits' parameters
+    correlated through the fitted runs (:func:`~comparisons.claims_stats.
+    fit_cross_covariance`); one law alone where the other did not fit; None where neither
+    did."""
+    v = g["v_s"].to_numpy(float)
+    ok = [(f, law, col) for f, law, col in zip(fits, laws, ("P", "sigma_s"), strict=True)
+          if isinstance(f, FitResult)]
+    if len(ok) < 2:
+        return law_chi2(ok[0][0], ok[0][1], v, g[ok[0][2]].to_numpy(float),
+                        g[f"{ok[0][2]}_err"].to_numpy(float)) if ok else None
+    (fp, lp, _), (fs, ls, _) = ok
+    ep, es = g["P_err"].to_numpy(float), g["sigma_s_err"].to_numpy(float)
+    n = len(g)
+    dem = np.diag(np.concatenate([ep, es]) ** 2)
+    dem[:n, n:] = dem[n:, :n] = np.diag(stress_correlation(g) * ep * es)
+    cross = fit_cross_covariance(fp, lp, train["P_err"].to_numpy(float), fs, ls,
+                                 train["sigma_s_err"].to_numpy(float),
+                                 train["v_s"].to_numpy(float), stress_correlation(train))
+    param = np.block([[np.asarray(fp.covariance), cross],
+                      [cross.T, np.asarray(fs.covariance)]])
+    y = np.concatenate([g["P"].to_numpy(float), g["sigma_s"].to_numpy(float)])
+    return laws_chi2([(fp, lp, v), (fs, ls, v)], y, dem, param)
+
+
 def eq27(train: pd.DataFrame | None, held: pd.DataFrame) -> dict[str, str]:
     """eq. 27 (P = P_c + e_p v_s^2, sigma_s = pi_c + e_s v_s^2) against free power laws: by
     AIC per phi on the fitted runs and by the chi-square of held-out runs at a fitted phi
-    (another rate), P and sigma_s, both laws with the same (conservative) errors."""
-    from .rheology import fit_per_phi
+    (another rate), P and sigma_s, both laws with the same (conservative) errors; P and
+    sigma_s of a run with their DEM correlation, the P and sigma_s fits with theirs
+    (:func:`_stress_chi2`)."""
+    from .rheology import fit_per_phi, phi_groups
 
     if train is None or len(train) < 3:
         return claim("eq. 27", TOO_LITTLE, "no fitted steady runs",
@@ -147,22 +200,23 @@ def eq27(train: pd.DataFrame | None, held: pd.DataFrame) -> dict[str, str]:
             if aic_prefers(a.aic, b.aic) == "peer":
                 lost.append(f"{r['phi']:g}")
     at = _at_fitted_phi(held, [r["phi"] for r in per])
+    groups = {float(phi): g for phi, g in phi_groups(train)}
     sums = {"eq27": [0.0, 0], "power": [0.0, 0]}
-    n = 0
+    n, rhos = 0, []
     for r in per:
         g = held[at == r["phi"]] if len(held) else held
         if not len(g):
             continue
         n += len(g)
-        v = g["v_s"].to_numpy(float)
-        for col, law, fit27, fitp in (("P", eq27_pressure, "pressure", "pressure_power"),
-                                      ("sigma_s", eq27_shear, "shear", "shear_power")):
-            y, ye = g[col].to_numpy(float), g[f"{col}_err"].to_numpy(float)
-            for key, res, func in (("eq27", r[fit27], law), ("power", r[fitp], power_law)):
-                if isinstance(res, FitResult):
-                    c = law_chi2(res, func, v, y, ye)
-                    sums[key][0] += c.chi2
-                    sums[key][1] += c.dof
+        rhos += list(stress_correlation(g))
+        for key, fits, laws in (("eq27", (r["pressure"], r["shear"]), (eq27_pressure,
+                                                                        eq27_shear)),
+                                ("power", (r["pressure_power"], r["shear_power"]),
+                                 (power_law, power_law))):
+            c = _stress_chi2(fits, laws, groups[r["phi"]], g)
+            if c is not None:
+                sums[key][0] += c.chi2
+                sums[key][1] += c.dof
     base = "; ".join(aic) or "no eq.-27 fit converged"
     if lost:  # a free power law decisively better at some phi (AIC_DECISIVE)
         base += f"; the power law is decisively better at phi {', '.join(lost)}"
@@ -172,12 +226,18 @@ def eq27(train: pd.DataFrame | None, held: pd.DataFrame) -> dict[str, str]:
                      "held-out steady runs at a fitted phi and another rate (held_out = "
                      "true)")
     c27, cpow = Chi2(*sums["eq27"]), Chi2(*sums["power"])
+    span = f"{min(rhos):.2f}" if max(rhos) - min(rhos) < 0.005 else \
+        f"{min(rhos):.2f} to {max(rhos):.2f}"
+    corr = (f"their DEM errors correlated by {span} (from the mu_s error)"
+            if np.any(np.abs(rhos) > 0.005) else
+            "their DEM errors independent (no mu_s error that says otherwise)")
     verdict = (f"{base}; predictive on {n} held-out run(s) at a fitted phi (P and sigma_s = "
-               f"|sigma*_ij|, the fits' errors propagated): eq. 27 {c27.text()}, power law "
-               f"{cpow.text()}")
+               f"|sigma*_ij|, {corr}, the fits' errors propagated): eq. 27 {c27.text()}, "
+               f"power law {cpow.text()}")
     # a law with large errors predicts "within errors" cheaply: the status asks whether eq. 27
     # predicts within its own and the DEM's errors; both chi-squares are quoted
     return claim("eq. 27", HOLDS if not c27.fails and not lost else FAILS, verdict)
 
 
-__all__ = ["MU_QUANTITY", "PHI_MATCH", "eq27", "mu_ihat_vs_mu_i", "mu_status"]
+__all__ = ["MU_QUANTITY", "PHI_MATCH", "eq27", "mu_ihat_vs_mu_i", "mu_status",
+           "stress_correlation"]

@@ -6,10 +6,18 @@ of residuals with their covariance, its degrees of freedom and p-value, failing 
   Prediction`) against the DEM, with the joint covariance of the GSH values: every point of
   every run predicted from one material shares its coefficients, so ``C = diag(DEM err^2) +
   D D^T`` with ``D`` the deviations each prediction keeps (``gsh_dev``: per coefficient, or
-  per Monte-Carlo sample, the same draws for every run). Degrees of freedom: the points
-  (nothing was fitted to them).
+  per Monte-Carlo sample, the same draws for every run). A series whose DEM values share one
+  normalisation (``T_k(t) / T_k(steady)``: the steady ``T_k``'s error is in every point) says
+  so by ``info[COMMON_REL_ERR]``, the relative error of that normalisation (included in its
+  ``dem_err``): that part of the error is one fully correlated column, ``c * gsh`` (the
+  values under test, not the DEM's, which would bias the test low where the DEM lies low),
+  and only the rest, ``dem_err^2 - (c dem)^2``, is independent per point. Degrees of
+  freedom: the points (nothing was fitted to them).
 * :func:`law_chi2`: a law fitted on the fitted runs against held-out points, ``C =
-  diag(DEM err^2) + J Cov J^T`` (``J`` the law's derivatives by its fitted parameters).
+  diag(DEM err^2) + J Cov J^T`` (``J`` the law's derivatives by its fitted parameters);
+  :func:`laws_chi2` the same for several laws at once, with the full covariance of the DEM
+  values (P and sigma_s of one run are correlated) and of the laws' parameters (their
+  cross-covariance from correlated fitted runs: :func:`fit_cross_covariance`).
 * :func:`constancy_chi2`: whether values with errors are one value (weighted mean; ``n - 1``
   degrees of freedom); :func:`z_chi2`: independent z-scores against 0 (``n``).
 
@@ -36,6 +44,9 @@ P_FAIL = 0.0027
 #: an AIC difference beyond this is decisive (Burnham & Anderson: essentially no support for
 #: the worse law); below it the two laws tie
 AIC_DECISIVE = 10.0
+#: the key of ``Prediction.info`` that gives the relative error common to every DEM point of
+#: a series (its normalisation; module docstring)
+COMMON_REL_ERR = "common_rel_err"
 
 
 def aic_prefers(aic_model: float, aic_peer: float) -> str:
@@ -100,16 +111,31 @@ def _quadratic(r: np.ndarray, cov: np.ndarray, note: str = "") -> Chi2:
 def predictions_chi2(preds: Sequence[Prediction]) -> Chi2 | None:
     """The chi-square of the predicted points of ``preds`` (module docstring); None when none
     is predicted. A prediction without deviations counts its ``gsh_err`` as independent per
-    point (the note says so)."""
+    point (the note says so).
+
+    Twenty points with one common normalisation error of 5 % (and 1.03 % each besides), all
+    3 % high: one 0.6 sigma fluctuation of the normalisation, chi2 = 20 (3/1.03)^2 / (1 + 20
+    (5/1.03)^2) = 0.359, not 20 (0.03/0.0525)^2 = 6.5 (each point off alone):
+
+    >>> from comparisons.predict_eval import PREDICTED, Prediction
+    >>> p = Prediction("c", "cessation", "T_k_ratio", "", "", PREDICTED, gsh=np.ones(20),
+    ...                gsh_err=np.zeros(20), dem=np.full(20, 1.03),
+    ...                dem_err=np.full(20, 1.03 * np.hypot(0.01, 0.05)), x=np.arange(20.0),
+    ...                info={COMMON_REL_ERR: 0.05})
+    >>> c = predictions_chi2([p]); round(c.chi2, 3), c.dof
+    (0.359, 20)
+    """
     ok = [p for p in preds if p.status == PREDICTED]
     if not ok:
         return None
     labels = sorted({k for p in ok for k in (p.gsh_dev or {})})
+    common = [p for p in ok if (p.info or {}).get(COMMON_REL_ERR)]
+    column = {id(p): len(labels) + j for j, p in enumerate(common)}
     rows, var, dev, independent = [], [], [], 0
     for p in ok:
         r = np.asarray(p.dem - p.gsh, dtype=float)
         v = np.asarray(p.dem_err, dtype=float) ** 2
-        d = np.zeros((len(r), len(labels)))
+        d = np.zeros((len(r), len(labels) + len(common)))
         if p.gsh_dev is not None:
             for j, k in enumerate(labels):
                 if k in p.gsh_dev:
@@ -117,13 +143,38 @@ def predictions_chi2(preds: Sequence[Prediction]) -> Chi2 | None:
         else:
             v = v + np.asarray(p.gsh_err, dtype=float) ** 2
             independent += 1
+        if id(p) in column:  # the normalisation: one column, the rest independent per point
+            c = float(p.info[COMMON_REL_ERR])
+            v = np.maximum(v - (c * np.asarray(p.dem, dtype=float)) ** 2, 0.0)
+            d[:, column[id(p)]] = c * np.asarray(p.gsh, dtype=float)
         rows.append(r)
         var.append(v)
         dev.append(d)
-    note = f"the GSH errors of {independent} prediction(s) taken as independent" \
-        if independent else ""
+    notes = [f"the GSH errors of {independent} prediction(s) taken as independent"
+             if independent else "",
+             f"the normalisation error common to the points of {len(common)} series "
+             f"({', '.join(f'{p.info[COMMON_REL_ERR]:.2g}' for p in common)} relative) as "
+             "one correlated term" if common else ""]
     d = np.vstack(dev)
-    return _quadratic(np.concatenate(rows), np.diag(np.concatenate(var)) + d @ d.T, note)
+    return _quadratic(np.concatenate(rows), np.diag(np.concatenate(var)) + d @ d.T,
+                      "; ".join(n for n in notes if n))
+
+
+def _jacobian(fitres: Any, func: Callable, x: np.ndarray, rel_step: float = 1e-6
+              ) -> tuple[np.ndarray, np.ndarray]:
+    """The fitted parameters of ``fitres`` (in the order of its covariance) and the
+    derivatives of ``func(x, *params)`` by them (central differences)."""
+    names = list(fitres.params)[:len(fitres.covariance)]
+    p = np.array([fitres.params[n] for n in names], dtype=float)
+    x = np.asarray(x, dtype=float)
+    jac = np.zeros((len(x), len(p)))
+    for i in range(len(p)):
+        h = rel_step * max(abs(p[i]), 1e-12)
+        up, dn = p.copy(), p.copy()
+        up[i] += h
+        dn[i] -= h
+        jac[:, i] = (np.asarray(func(x, *up)) - np.asarray(func(x, *dn))) / (2 * h)
+    return p, jac
 
 
 def law_chi2(fitres: Any, func: Callable, x: np.ndarray, y: np.ndarray, ye: np.ndarray,
@@ -139,19 +190,83 @@ def law_chi2(fitres: Any, func: Callable, x: np.ndarray, y: np.ndarray, ye: np.n
     >>> round(c.chi2, 6), c.dof
     (0.666667, 2)
     """
-    names = list(fitres.params)[:len(fitres.covariance)]
-    p = np.array([fitres.params[n] for n in names], dtype=float)
-    x = np.asarray(x, dtype=float)
-    jac = np.zeros((len(x), len(p)))
-    for i in range(len(p)):
-        h = rel_step * max(abs(p[i]), 1e-12)
-        up, dn = p.copy(), p.copy()
-        up[i] += h
-        dn[i] -= h
-        jac[:, i] = (np.asarray(func(x, *up)) - np.asarray(func(x, *dn))) / (2 * h)
-    r = np.asarray(y, dtype=float) - np.asarray(func(x, *p), dtype=float)
-    return _quadratic(r, np.diag(np.asarray(ye, dtype=float) ** 2) + jac @ np.asarray(
-        fitres.covariance) @ jac.T)
+    return laws_chi2([(fitres, func, x)], y, np.diag(np.asarray(ye, dtype=float) ** 2),
+                     rel_step=rel_step)
+
+
+def laws_chi2(laws: Sequence[tuple[Any, Callable, np.ndarray]], y: np.ndarray,
+              dem_cov: np.ndarray, param_cov: np.ndarray | None = None,
+              rel_step: float = 1e-6) -> Chi2:
+    """The chi-square of the stacked values ``y`` (covariance ``dem_cov``) against the laws
+    ``(fitres, func, x)`` at their ``x`` in turn, ``C = dem_cov + J param_cov J^T`` (``J``
+    block-diagonal); ``param_cov``: the joint covariance of all the laws' parameters
+    (default: each fit's own, the fits independent).
+
+    P and sigma_s of one run 3 sigma high together, their errors correlated by 0.9 (exact
+    laws): chi2 = 9 * 2 / 1.9, not 18:
+
+    >>> from comparisons.fitting import FitResult
+    >>> r = FitResult("m", {"a": 1.0}, {"a": 0.0}, 5, 0, 0, 0, 0, np.zeros((1, 1)))
+    >>> law = lambda x, a: a + 0 * x
+    >>> c = laws_chi2([(r, law, [0.0]), (r, law, [0.0])], np.array([1.3, 1.3]),
+    ...               np.array([[0.01, 0.009], [0.009, 0.01]]))
+    >>> round(c.chi2, 4), c.dof
+    (9.4737, 2)
+    """
+    r, jacs = [], []
+    for fitres, func, x in laws:
+        p, jac = _jacobian(fitres, func, x, rel_step)
+        r.append(-np.asarray(func(np.asarray(x, dtype=float), *p), dtype=float))
+        jacs.append(jac)
+    res = np.asarray(y, dtype=float) + np.concatenate(r)
+    jac = np.zeros((len(res), sum(j.shape[1] for j in jacs)))
+    i = k = 0
+    for j in jacs:
+        jac[i:i + j.shape[0], k:k + j.shape[1]] = j
+        i, k = i + j.shape[0], k + j.shape[1]
+    if param_cov is None:
+        param_cov = np.zeros((k, k))
+        k = 0
+        for fitres, _, _ in laws:
+            n = len(fitres.covariance)
+            param_cov[k:k + n, k:k + n] = np.asarray(fitres.covariance, dtype=float)
+            k += n
+    return _quadratic(res, np.asarray(dem_cov, dtype=float) + jac @ param_cov @ jac.T)
+
+
+def fit_cross_covariance(fit_a: Any, func_a: Callable, err_a: np.ndarray, fit_b: Any,
+                         func_b: Callable, err_b: np.ndarray, x: np.ndarray,
+                         rho: np.ndarray) -> np.ndarray:
+    """The covariance of the parameters of two weighted least-squares fits on the same
+    points ``x`` (errors ``err_a``, ``err_b``) whose values are correlated by ``rho`` per
+    point: ``A_a diag(rho err_a err_b) A_b^T`` with ``A = (J^T W J)^-1 J^T W`` (linearised at
+    the fitted parameters), scaled as each fit scaled its covariance (the ratio of its
+    covariance to ``(J^T W J)^-1``).
+
+    Two fits of a constant to the same 4 points, correlated by 0.9: the two means' covariance
+    is 0.9 times their variance:
+
+    >>> from comparisons.fitting import FitResult
+    >>> r = FitResult("m", {"a": 1.0}, {"a": 0.05}, 4, 0, 0, 0, 0, np.diag([0.0025]))
+    >>> law = lambda x, a: a + 0 * x
+    >>> e = np.full(4, 0.1)
+    >>> round(float(fit_cross_covariance(r, law, e, r, law, e, np.zeros(4), 0.9)[0, 0]), 8)
+    0.00225
+    """
+    def design(fitres, func, err):
+        _, jac = _jacobian(fitres, func, x)
+        w = np.asarray(err, dtype=float) ** -2
+        inv = np.linalg.pinv(jac.T @ (w[:, None] * jac))
+        cov = np.asarray(fitres.covariance, dtype=float)
+        scale = float(np.mean(np.diag(cov) / np.diag(inv))) if np.all(np.diag(inv) > 0) \
+            else 1.0
+        return inv @ jac.T * w[None, :], scale
+
+    a, sa = design(fit_a, func_a, err_a)
+    b, sb = design(fit_b, func_b, err_b)
+    cross = np.broadcast_to(np.asarray(rho, dtype=float), np.shape(x)) * np.asarray(
+        err_a, dtype=float) * np.asarray(err_b, dtype=float)
+    return np.sqrt(sa * sb) * (a * cross[None, :]) @ b.T
 
 
 def constancy_chi2(values: Sequence[float], errors: Sequence[float]) -> tuple[Chi2, float,
@@ -171,6 +286,6 @@ def z_chi2(z: Sequence[float]) -> Chi2:
     return Chi2(float(np.sum(z**2)), len(z))
 
 
-__all__ = ["AIC_DECISIVE", "FAILS", "HOLDS", "P_FAIL", "TOO_LITTLE", "UNDECIDED", "Chi2",
-           "aic_prefers", "claim", "constancy_chi2", "law_chi2", "pm", "predictions_chi2",
-           "z_chi2"]
+__all__ = ["AIC_DECISIVE", "COMMON_REL_ERR", "FAILS", "HOLDS", "P_FAIL", "TOO_LITTLE",
+           "UNDECIDED", "Chi2", "aic_prefers", "claim", "constancy_chi2", "fit_cross_covariance",
+           "law_chi2", "laws_chi2", "pm", "predictions_chi2", "z_chi2"]
