@@ -83,6 +83,18 @@ def _not_predicted(ps: list[Prediction]) -> str:
     return "".join(parts)
 
 
+def _missing_held(ps: list[Prediction], absent: str) -> str:
+    """What a claim without a held-out chi-square misses: where held-out runs ``ps`` were
+    given, that none was predicted (or scored), with the first reason, whole; ``absent``
+    (the runs to add) only where none was given."""
+    if not ps:
+        return absent
+    runs = list(dict.fromkeys(p.run_id for p in ps))
+    unscored = all(p.status == NO_DEM_ERROR for p in ps)
+    what = "not scored (no DEM error)" if unscored else "not predicted"
+    return f"{len(runs)} held-out run(s) given but {what} ({', '.join(runs)}: {ps[0].reason})"
+
+
 def _failed(tests: list[tuple[str, Chi2]]) -> str:
     bad = [label for label, c in tests if c.fails]
     return f"; fails at p < {P_FAIL:g}: {', '.join(bad)}" if bad else ""
@@ -116,7 +128,8 @@ def tk_tg2(summary: dict | None, preds: list[Prediction], fm: Any = None) -> dic
     so c_T phi is one number); the material's ``check_c_T`` (its eta1/(3 R_T rho) against the
     measured c_T); the held-out runs' T_k. Each a chi-square, failing at P_FAIL."""
     bag = [b for b in (summary or {}).get("bagnold") or [] if b.get("n_estimate") is not None]
-    c_held, held_text = _held_test(_held(preds, "T_k", "steady"))
+    held = _held(preds, "T_k", "steady")
+    c_held, held_text = _held_test(held)
     if not bag:
         return claim("T_k ~ T_g^2", TOO_LITTLE, "no exponent; held-out T_k: " + held_text,
                      "steady shear at >= 3 rates at one phi")
@@ -148,20 +161,28 @@ def tk_tg2(summary: dict | None, preds: list[Prediction], fm: Any = None) -> dic
     verdict += f"; held-out T_k = b T_g^2/3 from the material: {held_text}{_failed(tests)}"
     status = FAILS if any(c.fails for _, c in tests) else (HOLDS if z else UNDECIDED)
     return claim("T_k ~ T_g^2", status, verdict,
-                 "" if c_held is not None else "held-out steady shear runs (held_out = true)")
+                 "" if c_held is not None else
+                 _missing_held(held, "held-out steady shear runs (held_out = true)"))
 
 
-def _held_steady(preds: list[Prediction], held_table: pd.DataFrame | None) -> pd.DataFrame:
+def _held_steady(preds: list[Prediction], held_table: pd.DataFrame | None
+                 ) -> tuple[pd.DataFrame, list[str]]:
+    """The rows of ``held_table`` of the held-out steady runs of ``preds``, and the ids of
+    those it lacks (given, but without the errors the comparisons weigh by:
+    :func:`comparisons.predict_unscored.scored_rows`)."""
+    ids = list(dict.fromkeys(p.run_id for p in preds if not p.info.get("in_fit")
+                             and p.protocol.startswith("steady")))
     if held_table is None or not len(held_table):
-        return pd.DataFrame()
-    ids = {p.run_id for p in preds if not p.info.get("in_fit") and p.protocol.startswith(
-        "steady")}
-    return held_table[held_table["run_id"].astype(str).isin(ids)]
+        return pd.DataFrame(), ids
+    rows = held_table[held_table["run_id"].astype(str).isin(ids)]
+    have = set(rows["run_id"].astype(str))
+    return rows, [i for i in ids if i not in have]
 
 
 def density_independent(summary: dict | None) -> dict[str, str]:
     """mu1 = pi_c/P_c and mu2 = e_s/e_p (mu_s = sigma_s/P) the same at every phi (chi-square
-    of constancy over the per-phi eq.-27 fits)."""
+    of constancy over the per-phi eq.-27 fits), failing at ``p < P_FAIL`` like every claim:
+    decided from the fit summary's p-value, not its ``independent`` (``p > 0.05``)."""
     di = ((summary or {}).get("rheology") or {}).get("density_independence") or []
     ok = [d for d in di if d.get("p_value") is not None]
     if not ok:
@@ -169,9 +190,11 @@ def density_independent(summary: dict | None) -> dict[str, str]:
                      "eq.-27 fits", "steady shear at >= 3 rates at >= 2 volume fractions")
     parts = [f"{d['quantity']} = {pm(d['mean'], d['mean_err'])} over {d['n_phi']} phi, "
              f"chi2 p = {d['p_value']:.2g}" for d in ok]
-    status = HOLDS if all(d["independent"] for d in ok) else FAILS
-    return claim("density-independent mu1, mu2", status, "; ".join(parts) +
-                 " (sigma_s/P convention)")
+    bad = [d["quantity"] for d in ok if d["p_value"] < P_FAIL]
+    verdict = "; ".join(parts) + f" (sigma_s/P convention; one value fails at p < {P_FAIL:g})"
+    if bad:
+        verdict += f"; fails: {', '.join(bad)} depend(s) on the density"
+    return claim("density-independent mu1, mu2", FAILS if bad else HOLDS, verdict)
 
 
 def approach_3b6(summary: dict | None, fm: Any, preds: list[Prediction]) -> dict[str, str]:
@@ -182,7 +205,8 @@ def approach_3b6(summary: dict | None, fm: Any, preds: list[Prediction]) -> dict
     the material's u_c/Delta_c against the convexity limit sqrt(2 B/A); the held-out
     transients' sigma_s/P(eps_s) (chi-square)."""
     tr = [t for t in (summary or {}).get("transients") or [] if t.get("lambda_f")]
-    c_held, held_text = _held_test(_held(preds, "mu_s", "start-up"))
+    held = _held(preds, "mu_s", "start-up")
+    c_held, held_text = _held_test(held)
     if not tr:
         return claim("3b-6 approach", TOO_LITTLE, "no fitted transient; held-out sigma_s/P: "
                      + held_text, "start-up transients (shear from rest) at I <= 0.02")
@@ -230,7 +254,8 @@ def approach_3b6(summary: dict | None, fm: Any, preds: list[Prediction]) -> dict
         HOLDS if c_held is not None and not unknown and not undecidable else UNDECIDED)
     return claim("3b-6 approach", status, verdict,
                  "" if c_held is not None else
-                 "a held-out start-up transient (held_out = true, I <= 0.02)")
+                 _missing_held(held, "a held-out start-up transient (held_out = true, I <= "
+                               "0.02)"))
 
 
 def haff(summary: dict | None, preds: list[Prediction]) -> dict[str, str]:
@@ -238,7 +263,8 @@ def haff(summary: dict | None, preds: list[Prediction]) -> dict[str, str]:
     2) on the fitted runs, the validated ones' z against 2 as one chi-square; the held-out
     cessations' T_k(t)/T_k(steady) (chi-square)."""
     ces = [c for c in (summary or {}).get("cooling") or [] if c.get("m_estimate") is not None]
-    c_held, held_text = _held_test(_held(preds, "T_k_ratio", "cessation"))
+    held = _held(preds, "T_k_ratio", "cessation")
+    c_held, held_text = _held_test(held)
     if not ces:
         return claim("Haff cooling", TOO_LITTLE, "no fitted cessation run; held-out: "
                      + held_text, "cessation runs (protocol.cessation = true)")
@@ -253,7 +279,8 @@ def haff(summary: dict | None, preds: list[Prediction]) -> dict[str, str]:
     verdict += f"; held-out T_k(t)/T_k(steady): {held_text}{_failed(tests)}"
     status = FAILS if any(c.fails for _, c in tests) else (HOLDS if tests else UNDECIDED)
     return claim("Haff cooling", status, verdict,
-                 "" if c_held is not None else "a held-out cessation run (held_out = true)")
+                 "" if c_held is not None else
+                 _missing_held(held, "a held-out cessation run (held_out = true)"))
 
 
 def _compaction_vote(c: dict) -> tuple[str, str]:
@@ -293,12 +320,12 @@ def verdicts(summary: dict | None, train: pd.DataFrame | None, preds: list[Predi
              held_table: pd.DataFrame | None, fm: Any = None) -> list[dict[str, str]]:
     """Every claim (module docstring); ``train`` (the fitted runs) enters the refits as the
     fit did, seeded replicas averaged (:func:`comparisons.columns.replica_means`)."""
-    held = _held_steady(preds, held_table)
+    held, left_out = _held_steady(preds, held_table)
     if train is not None and len(train):
         train = replica_means(train)[0]
-    return [tk_tg2(summary, preds, fm), mu_ihat_vs_mu_i(summary, train, held),
-            density_independent(summary), eq27(train, held), approach_3b6(summary, fm, preds),
-            haff(summary, preds), compaction(summary)]
+    return [tk_tg2(summary, preds, fm), mu_ihat_vs_mu_i(summary, train, held, left_out),
+            density_independent(summary), eq27(train, held, left_out),
+            approach_3b6(summary, fm, preds), haff(summary, preds), compaction(summary)]
 
 
 __all__ = ["FAILS", "HOLDS", "P_FAIL", "TOO_LITTLE", "UNDECIDED", "approach_3b6",

@@ -38,6 +38,15 @@ NOISE = "the DEM's mu_s_err as given, for both laws (fits and predictions)"
 MU_CLAIM = "mu(I_hat) vs mu(I)"
 
 
+def _left_out(ids) -> str:
+    """The held-out steady runs given but not in the table the comparisons weigh by (a run
+    without the DEM error of P, sigma_s or mu: :func:`comparisons.predict_unscored.
+    scored_rows`)."""
+    ids = list(ids)
+    return (f"{len(ids)} held-out run(s) given but left out ({', '.join(ids)}: no DEM error of "
+            "P, sigma_s or mu to weigh by)") if ids else ""
+
+
 def _at_fitted_phi(held: pd.DataFrame, phis: list[float]) -> np.ndarray:
     """Per held-out row (in order), the fitted phi within :data:`PHI_MATCH` of its target
     (else measured) phi, or NaN."""
@@ -73,12 +82,13 @@ def mu_status(gsh_fit: Chi2, gsh_held: Chi2, mu_i_held: Chi2, by_aic: str) -> st
 
 
 def mu_ihat_vs_mu_i(summary: dict | None, train: pd.DataFrame | None,
-                    held: pd.DataFrame) -> dict[str, str]:
+                    held: pd.DataFrame, left_out=()) -> dict[str, str]:
     """gsh-mu, ``mu_s = mu1 + (mu2 - mu1) I_hat`` (``I_hat = e_p(phi) v_s^2 / P`` from each
     phi's eq.-27 fit), against mu(I), ``mu_s = mu1 + (mu2 - mu1) I / (I + I0)``: both fitted
     on :data:`MU_QUANTITY` of the same fitted runs (those at a phi with an eq.-27 fit) with
     :data:`NOISE`; compared by AIC there and by the chi-square of the same held-out runs (at
-    a fitted phi, where ``I_hat`` is defined)."""
+    a fitted phi, where ``I_hat`` is defined); ``left_out``: the ids of held-out runs given
+    without the errors to weigh by (named, not counted)."""
     from .rheology import fit_mu_hat, fit_mu_I_on_mu_s, fit_per_phi
 
     if train is None or len(train) < 4:
@@ -111,10 +121,13 @@ def mu_ihat_vs_mu_i(summary: dict | None, train: pd.DataFrame | None,
     n_off = len(held) - len(g)
     off = f"; {n_off} held-out run(s) between the fitted phi left out (no e_p there)" \
         if n_off else ""
+    if left_out:
+        off += f"; {_left_out(left_out)}"
     if not len(g):
         return claim(MU_CLAIM, FAILS if fit_g.fails else UNDECIDED,
                      base + "; no held-out run at a fitted phi" + off,
-                     "held-out steady shear runs (held_out = true) at a fitted phi")
+                     "held-out steady shear runs (held_out = true) at a fitted phi"
+                     if not left_out or n_off else _left_out(left_out))
     y, ye, v = (g[c].to_numpy(float) for c in ("mu_s", "mu_s_err", "v_s"))
     i_hat = np.array([e_p[phi] for phi in at[~np.isnan(at)]]) * v**2 / g["P"].to_numpy(float)
     held_g = law_chi2(gsh, gsh_mu_of_Ihat, i_hat, y, ye)
@@ -177,12 +190,13 @@ def _stress_chi2(fits: tuple, laws: tuple, train: pd.DataFrame, g: pd.DataFrame)
     return laws_chi2([(fp, lp, v), (fs, ls, v)], y, dem, param)
 
 
-def eq27(train: pd.DataFrame | None, held: pd.DataFrame) -> dict[str, str]:
+def eq27(train: pd.DataFrame | None, held: pd.DataFrame, left_out=()) -> dict[str, str]:
     """eq. 27 (P = P_c + e_p v_s^2, sigma_s = pi_c + e_s v_s^2) against free power laws: by
     AIC per phi on the fitted runs and by the chi-square of held-out runs at a fitted phi
     (another rate), P and sigma_s, both laws with the same (conservative) errors; P and
     sigma_s of a run with their DEM correlation, the P and sigma_s fits with theirs
-    (:func:`_stress_chi2`)."""
+    (:func:`_stress_chi2`); ``left_out``: the ids of held-out runs given without the errors
+    to weigh by (named, not counted)."""
     from .rheology import fit_per_phi, phi_groups
 
     if train is None or len(train) < 3:
@@ -220,9 +234,12 @@ def eq27(train: pd.DataFrame | None, held: pd.DataFrame) -> dict[str, str]:
     base = "; ".join(aic) or "no eq.-27 fit converged"
     if lost:  # a free power law decisively better at some phi (AIC_DECISIVE)
         base += f"; the power law is decisively better at phi {', '.join(lost)}"
+    if left_out:
+        base += f"; {_left_out(left_out)}"
     if not n or not sums["eq27"][1] or not sums["power"][1]:
         return claim("eq. 27", FAILS if lost else UNDECIDED,
                      base + "; no held-out run at a fitted phi",
+                     _left_out(left_out) if left_out and not len(held) else
                      "held-out steady runs at a fitted phi and another rate (held_out = "
                      "true)")
     c27, cpow = Chi2(*sums["eq27"]), Chi2(*sums["power"])
