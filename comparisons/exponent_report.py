@@ -7,8 +7,11 @@
   says the window cannot decide.
 * ``bagnold[*].n``, ``cooling[*].m``: likewise per volume fraction / per cessation run.
 * ``local_exponents.{csv,md,tex}``: one row per window (quantity, group, variable, its
-  range, exponent, error, n points, the law's value) for alpha against I and n against v_s;
-  ``local_exponents_cooling`` for m against t; ``local_exponents.png``.
+  range, exponent, error, n points, ``edge`` and ``note``, the law's value) for alpha
+  against I and n against v_s; ``local_exponents_cooling`` for m against t;
+  ``local_exponents.png``. A local alpha whose profile interval reaches the end of its grid
+  (0.1-5) is a bounded estimate, not a measurement: ``edge`` true, the note says "cannot
+  decide", and the figure draws it apart (grey triangles).
 """
 
 from __future__ import annotations
@@ -136,11 +139,16 @@ def plot_local(res: RheologyExponents, out: Path) -> str | None:
     fig, axes = figure(2)
     ax = axes[0]
     a = rows[rows["quantity"] == ALPHA]
-    if len(a):
-        mid = np.sqrt(a["x_lo"] * a["x_hi"])
-        errorbars(ax, mid, a["exponent"], yerr=a["error"],
-                  xerr=[mid - a["x_lo"], a["x_hi"] - mid], color="k",
-                  label=r"local $\alpha$ per window of $I$ (one decade)")
+    edge = a["edge"].astype(bool) if "edge" in a else pd.Series(False, index=a.index)
+    for part, color, marker, label in (
+            (a[~edge], "k", "o", r"local $\alpha$ per window of $I$ (one decade)"),
+            (a[edge], "0.55", "^", r"local $\alpha$ at the grid edge (bounded): cannot "
+             "decide")):
+        if len(part):
+            mid = np.sqrt(part["x_lo"] * part["x_hi"])
+            errorbars(ax, mid, part["exponent"], yerr=part["error"],
+                      xerr=[mid - part["x_lo"], part["x_hi"] - mid], color=color,
+                      marker=marker, label=label)
     e = res.alpha
     if e.value is not None:
         lo, hi = e.window

@@ -541,13 +541,20 @@ def windows(x, width: float = 1.0, step: float = 0.25, min_points: int = 3):
     return out
 
 
-def _row(lo, hi, m, value, error, **extra):
+#: the note of a local exponent whose profile interval reaches the end of its grid
+AT_GRID_EDGE = ("at the grid edge (alpha {lo:g}-{hi:g}): a bounded estimate, cannot decide")
+
+
+def _row(lo, hi, m, value, error, note: str = "", edge: bool = False):
+    """One local exponent; ``edge``: a bounded estimate (``note`` says why)."""
     return {"x_lo": float(lo), "x_hi": float(hi), "exponent": float(value),
-            "error": float(error), "n_points": int(m.sum()), **extra}
+            "error": float(error), "n_points": int(m.sum()), "edge": edge, "note": note}
 
 
 def _local_alpha_one(x, y, w, mu1):
-    """``c (x/x_max)^alpha`` fitted to ``y - mu1``: (alpha, its error) by the profile."""
+    """``c (x/x_max)^alpha`` fitted to ``y - mu1``: (alpha, its error) by the profile, and
+    whether the profile's interval (or alpha itself) reaches an end of :data:`ALPHA_GRID`
+    (the data bound alpha on one side only: no measurement)."""
     u = x / x.max()
     design = (u[None, :] ** ALPHA_GRID[:, None])[..., None]
     chi2, coef = _linear_profile(design, y - mu1, w)
@@ -555,7 +562,7 @@ def _local_alpha_one(x, y, w, mu1):
     best = _minimum(ALPHA_GRID, chi2)
     s = max(1.0, float(np.min(chi2)) / max(len(x) - 2, 1))
     lo, hi = _interval(ALPHA_GRID, chi2 - np.min(chi2), s)
-    return best, (hi - lo) / 2
+    return best, (hi - lo) / 2, bool(lo <= ALPHA_GRID[0] or hi >= ALPHA_GRID[-1])
 
 
 def local_alpha(inertial, mu, mu_err, mu1: float, mu1_err: float = 0.0, width: float = 1.0,
@@ -563,17 +570,27 @@ def local_alpha(inertial, mu, mu_err, mu1: float, mu1_err: float = 0.0, width: f
     """The local exponent of ``mu - mu1`` per window of I (at least 3 points): ``mu1 +
     c I^alpha`` with mu1 fixed (the small-I fit's), c and alpha free, alpha's error from the
     profile (given errors, scaled up by the scatter) added to the shift of alpha when mu1
-    moves by its error."""
+    moves by its error. A window whose interval reaches an end of :data:`ALPHA_GRID` (with
+    mu1 or mu1 -+ its error) is marked ``edge`` with the note :data:`AT_GRID_EDGE`: its
+    value is where the grid stops, not a measurement.
+
+    >>> I = np.geomspace(0.1, 0.19, 5)   # a window that barely bends: alpha runs to the end
+    >>> r = local_alpha(I, 0.5 + 1e-3 * (I / 0.19) ** 5, np.full(5, 2e-4), 0.5)[0]
+    >>> r["edge"], r["note"]
+    (True, 'at the grid edge (alpha 0.1-5): a bounded estimate, cannot decide')
+    """
     inertial, mu, mu_err = (np.asarray(a, float) for a in (inertial, mu, mu_err))
     rows = []
     for lo, hi, m in windows(inertial, width, step):
         x, y, w = inertial[m], mu[m], mu_err[m] ** -2
-        a, err = _local_alpha_one(x, y, w, mu1)
+        a, err, edge = _local_alpha_one(x, y, w, mu1)
         if mu1_err > 0:
-            am, _ = _local_alpha_one(x, y, w, mu1 - mu1_err)
-            ap, _ = _local_alpha_one(x, y, w, mu1 + mu1_err)
+            am, _, edge_m = _local_alpha_one(x, y, w, mu1 - mu1_err)
+            ap, _, edge_p = _local_alpha_one(x, y, w, mu1 + mu1_err)
             err = math.hypot(err, (ap - am) / 2)
-        rows.append(_row(lo, hi, m, a, err))
+            edge = edge or edge_m or edge_p
+        note = AT_GRID_EDGE.format(lo=ALPHA_GRID[0], hi=ALPHA_GRID[-1]) if edge else ""
+        rows.append(_row(lo, hi, m, a, err, note, edge=edge))
     return rows
 
 
@@ -660,8 +677,8 @@ def flat(v: Verdict) -> dict[str, Any]:
     return out
 
 
-__all__ = ["ALPHA_LAWS", "BIAS_MAX", "COVERAGE_MIN", "Estimate", "TRIALS", "Verdict",
-           "WINDOW_FRACTION", "alpha_laws", "check_alpha", "check_haff", "check_power",
+__all__ = ["ALPHA_LAWS", "AT_GRID_EDGE", "BIAS_MAX", "COVERAGE_MIN", "Estimate", "TRIALS",
+           "Verdict", "WINDOW_FRACTION", "alpha_laws", "check_alpha", "check_haff", "check_power",
            "describe", "estimate_alpha", "estimate_alpha_batch", "estimate_haff",
            "estimate_haff_batch", "estimate_power", "estimate_power_batch",
            "fit_mu_I_profile", "flat", "local_alpha", "local_haff", "local_power",

@@ -117,6 +117,35 @@ def test_local_alpha_shows_the_crossover_of_mu_of_I():
     assert first["exponent"] - last["exponent"] > 3 * np.hypot(first["error"], last["error"])
 
 
+def test_a_local_alpha_at_the_grid_edge_is_flagged_not_quoted_as_a_measurement(tmp_path,
+                                                                              monkeypatch):
+    """Two windows with mu1 fixed: mu - mu1 = 0.05 I (alpha 1) on I = 1e-3-1e-2, and on I =
+    0.1-0.19 a rise that the grid's top, alpha = 5, does not reach (the review's demo: alpha
+    = 5 +- 1.36 on I = 0.10-0.19, quoted as a measurement). The first is measured, the
+    second marked at the grid edge in the rows, the table and the figure."""
+    from comparisons import exponent_report as er
+
+    inertial = np.r_[np.geomspace(1e-3, 1e-2, 5), np.geomspace(0.1, 0.19, 5)]
+    mu = np.where(inertial < 0.05, MU1 + 0.05 * inertial,
+                  MU1 + 0.005 * (inertial / 0.1) ** 9)
+    rows = ex.local_alpha(inertial, mu, np.full(inertial.size, 1e-4), MU1, 1e-5)
+    assert [(r["n_points"], r["edge"]) for r in rows] == [(5, False), (5, True)], rows
+    assert abs(rows[0]["exponent"] - 1.0) < 0.01 and rows[0]["note"] == ""
+    assert rows[1]["exponent"] == ex.ALPHA_GRID[-1]
+    assert rows[1]["note"] == "at the grid edge (alpha 0.1-5): a bounded estimate, cannot decide"
+    drawn = []
+    monkeypatch.setattr(er, "save", lambda fig, path: drawn.append(
+        [t.get_text() for t in fig.legends[0].get_texts()]))
+    est = ex.Estimate(None, None, (1e-3, 0.19), 10)
+    local = [{"quantity": er.ALPHA, "group": "all runs", "variable": "I", **r} for r in rows]
+    er.write_rheology(er.RheologyExponents(est, ex.Verdict(False, "test", {}), {}, local),
+                      tmp_path)
+    table = (tmp_path / "local_exponents.md").read_text()
+    assert "| True | at the grid edge (alpha 0.1-5): a bounded estimate, cannot decide |" in \
+        table, table
+    assert any("grid edge (bounded): cannot decide" in t for t in drawn[0]), drawn
+
+
 def test_bagnold_exponent_validated_at_the_demo_rates():
     """T_k = c v_s^n at the demo's four rates per phi (v_s 0.26-98 /s) with 2-10 % errors,
     n = 2 (the law) and 1.55 (the demo's): bias and coverage over 200 trials each."""
