@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import json
 import sys
 from pathlib import Path
 from typing import Any
@@ -11,11 +12,37 @@ from ..core.fields import Refusal
 from .common import print_json
 
 
+def _held_out(runs: Path, items: list[str] | None) -> tuple[dict[str, Any], list[Path]]:
+    """The ``--hold-out`` selection (as ``workbench predict --select``:
+    :mod:`workbench.pipeline.select_jobs`) and the finished jobs of ``runs`` it picks."""
+    from ..pipeline.select_jobs import parse_select, selected_jobs
+
+    select = parse_select(items, "--hold-out")
+    return select, (selected_jobs(runs, select, "--hold-out") if select else [])
+
+
+def _record_held_out(summary: dict[str, Any], out: Path, select: dict[str, Any],
+                     held: list[Path]) -> None:
+    """Name the held-out jobs in the summary and in ``out/fits.json`` (the fitted tables
+    beside the material lack them, so ``workbench predict`` takes them as held out)."""
+    from ..core.atomic import atomic_write
+
+    summary["held_out"] = {"select": select, "jobs": [d.name for d in held],
+                           "paths": [str(d) for d in held]}
+    path = out / "fits.json"
+    if path.is_file():
+        data = json.loads(path.read_text())
+        data["held_out"] = summary["held_out"]
+        atomic_write(path, json.dumps(data, indent=2, default=float) + "\n")
+
+
 def cmd_fit(args: argparse.Namespace) -> int:
-    """``workbench fit``: fit every table of a runs directory (its finished jobs) or a results table
-    (CSV/Parquet) into ``--out`` (default ``fits/``) and print the headline numbers (or the summary
-    as JSON); returns 0. A missing path, a runs directory without finished jobs or an unusable table
-    raises :class:`~workbench.core.fields.Refusal` (exit 2)."""
+    """``workbench fit``: fit every table of a runs directory (its finished jobs; those matching a
+    ``--hold-out`` left out and named in ``fits.json``) or a results table (CSV/Parquet) into
+    ``--out`` (default ``fits/``) and print the headline numbers (or the summary as JSON); returns
+    0. A missing path, a runs directory without finished jobs, a ``--hold-out`` that matches
+    nothing or everything, or an unusable table raises :class:`~workbench.core.fields.Refusal`
+    (exit 2)."""
     from comparisons import columns, report
 
     from ..core import layout
@@ -24,6 +51,10 @@ def cmd_fit(args: argparse.Namespace) -> int:
     results = Path(args.results)
     if not results.exists():
         raise Refusal(f"{results}: no such runs directory or results table")
+    if args.hold_out and not results.is_dir():
+        raise Refusal(f"--hold-out picks jobs by their scene values: give a runs directory, not "
+                      f"the table {results}")
+    held: list[Path] = []
     try:
         if results.is_dir():  # a runs directory: every table it yields
             from ..pipeline.collect import collect
@@ -32,9 +63,16 @@ def cmd_fit(args: argparse.Namespace) -> int:
             dirs = sorted(p.parent for p in results.glob(f"*/{layout.SUMMARY}"))
             if not dirs:
                 raise Refusal(f"{results}: no finished jobs (no */{layout.SUMMARY})")
+            select, held = _held_out(results, args.hold_out)
+            dirs = [d for d in dirs if d not in held]
+            if not dirs:
+                raise Refusal(f"--hold-out {' '.join(args.hold_out)}: every finished job of "
+                              f"{results} is held out, none is left to fit")
             summary = fit_tables(collect(dirs, out), out)
             if "error" in summary:
                 raise columns.TableError(summary["error"])
+            if held:
+                _record_held_out(summary, out, select, held)
             n = len(dirs)
         else:
             from ..kinds import all_kinds
@@ -52,7 +90,8 @@ def cmd_fit(args: argparse.Namespace) -> int:
     if args.json:
         print_json(summary)
     else:
-        print(f"{n} runs")
+        print(f"{n} runs" + (f" fitted; {len(held)} held out ({', '.join(args.hold_out)}): "
+                             f"{', '.join(d.name for d in held)}" if held else ""))
         print_fits(summary)
     return 0
 
@@ -81,12 +120,15 @@ def print_fits(summary: dict[str, Any], out=None) -> None:
         if h.get("mu1") is not None:
             print(f"  gsh-mu ({h['convention']}): mu1 = {pm(h['mu1'], h['mu1_err'])}, "
                   f"mu2 = {pm(h['mu2'], h['mu2_err'])}", file=out)
+        from comparisons.claims_stats import P_FAIL
+
         for d in r.get("density_independence", []):
-            if d["p_value"] is not None:
+            if d["p_value"] is not None:  # decided as the claim decides it (comparisons.claims)
                 print(f"  {d['quantity']} across {d['n_phi']} phi: mean "
                       f"{pm(d['mean'], d['mean_err'])}, chi2 {d['chi2']:.3g}, p = "
-                      f"{d['p_value']:.3g} ({'independent' if d['independent'] else 'depends'}"
-                      " on density at 5 %)", file=out)
+                      f"{d['p_value']:.3g} ("
+                      f"{'depends' if d['p_value'] < P_FAIL else 'independent'} of density "
+                      f"at p < {P_FAIL:g})", file=out)
     for b in summary.get("bagnold", []):
         n = pm(b["n"], b["n_err"]) if b["n"] is not None else b.get("n_verdict", "-")
         print(f"  phi {b['phi']:g}: T_k ~ v_s^n, n = {n}", file=out)
@@ -133,4 +175,8 @@ def register(sub) -> None:
                    "reads it as [material] file = ...) and identifiability.csv/.md (per "
                    "coefficient: determined, fixed by assumption, or not determined and what "
                    "run would)")
+    f.add_argument("--hold-out", action="append", metavar="KEY.PATH=VALUE",
+                   help="leave the finished jobs with this scene value out of the fit (dotted "
+                   "keys as in 'workbench predict --select'; repeatable: a job must match all); "
+                   "fits.json names them and 'workbench predict' takes them as held out")
     f.set_defaults(func=cmd_fit)

@@ -1,4 +1,5 @@
-"""``--select key=value``: the finished jobs of a runs directory chosen by scene values.
+"""``--select key=value``: the finished jobs of a runs directory chosen by scene values (also
+``workbench fit --hold-out``: the refusals name the option given as ``option``).
 
 A key that no finished job has (a typo) is refused naming the closest keys (or the keys of its
 section, or the sections); a known key whose value matches nothing is refused listing the
@@ -21,7 +22,7 @@ from workbench.core.fields import Refusal
 SHOWN_VALUES = 12
 
 
-def parse_select(items: list[str] | None) -> dict[str, Any]:
+def parse_select(items: list[str] | None, option: str = "--select") -> dict[str, Any]:
     """``key=value`` strings (dotted scene keys; values as TOML, else strings).
 
     >>> parse_select(["protocol.shear_rate=8", "numerics.engine=lammps"])
@@ -31,7 +32,7 @@ def parse_select(items: list[str] | None) -> dict[str, Any]:
     for item in items or []:
         key, sep, text = item.partition("=")
         if not sep or not key.strip() or "." not in key:
-            raise Refusal(f"--select {item!r}: expected a dotted scene key and a value, e.g. "
+            raise Refusal(f"{option} {item!r}: expected a dotted scene key and a value, e.g. "
                           "protocol.shear_rate=8")
         try:
             value = tomllib.loads(f"v = {text}")["v"]
@@ -41,7 +42,7 @@ def parse_select(items: list[str] | None) -> dict[str, Any]:
     return out
 
 
-def unknown_key(key: str, keys: list[str], where: str) -> str:
+def unknown_key(key: str, keys: list[str], where: str, option: str = "--select") -> str:
     """The refusal of a ``--select`` key that is not among ``keys`` (the scene keys of the
     finished jobs of ``where``): the closest keys (its section, or the nearest section, and
     the names nearest its name), else that section's keys, else the sections.
@@ -59,14 +60,14 @@ def unknown_key(key: str, keys: list[str], where: str) -> str:
     if section not in sections:
         near = difflib.get_close_matches(section, sections, n=1, cutoff=0.6)
         if not near:
-            return (f"--select {key}: not a scene key of the finished jobs of {where} (the "
+            return (f"{option} {key}: not a scene key of the finished jobs of {where} (the "
                     f"sections: {', '.join(sections)})")
         section = near[0]
     names = sorted(k.split(".", 1)[1] for k in keys if k.startswith(section + "."))
     close = difflib.get_close_matches(name, names, n=3, cutoff=0.6)
     hint = ("closest: " + ", ".join(f"{section}.{n}" for n in close) if close else
             f"the {section} keys: " + ", ".join(f"{section}.{n}" for n in names))
-    return f"--select {key}: not a scene key of the finished jobs of {where} ({hint})"
+    return f"{option} {key}: not a scene key of the finished jobs of {where} ({hint})"
 
 
 def _shown(v: Any) -> str:
@@ -89,8 +90,9 @@ def values_of(table: pd.DataFrame, key: str) -> str:
                                                                 if more > 0 else "")
 
 
-def selected_jobs(runs: Path, select: dict[str, Any]) -> list[Path]:
-    """The finished job directories of ``runs`` whose scene values match ``select``."""
+def selected_jobs(runs: Path, select: dict[str, Any], option: str = "--select") -> list[Path]:
+    """The finished job directories of ``runs`` whose scene values match ``select``
+    (refusals name ``option``)."""
     from workbench.results import open_runs
 
     if not runs.is_dir():
@@ -104,14 +106,14 @@ def selected_jobs(runs: Path, select: dict[str, Any]) -> list[Path]:
     keys = sorted(c for c in finished.table.columns if "." in c)
     for key in select:
         if key not in keys:
-            raise Refusal(unknown_key(key, keys, str(runs)))
+            raise Refusal(unknown_key(key, keys, str(runs), option))
     found = finished.find(**{k.replace(".", "__"): v for k, v in select.items()})
     names = set(found.table["job"]) if len(found) else set()
     chosen = [d for d in dirs if d.name in names]
     if not chosen:
         shown = ", ".join(f"{k}={v!r}" for k, v in select.items())
         have = "; ".join(f"{k} has {values_of(finished.table, k)}" for k in select)
-        raise Refusal(f"--select {shown}: no finished job of {runs} matches (the finished "
+        raise Refusal(f"{option} {shown}: no finished job of {runs} matches (the finished "
                       f"jobs: {have})")
     return chosen
 
