@@ -23,7 +23,9 @@ What fixes what (SI units; ``rho = phi rho_p`` in kg/m^3; ``v_s = |v*_ij|``):
   determined here; so ``lam = lambda f`` and ``lam1 = lambda1 f`` (transients), ``R_T = 1 /
   (tau v_s0)`` (cessation: ``T_g = T_g0 / (1 + R_T T_g0 t)``, ``T_g0 = f v_s0``) and ``eta1 =
   e_s`` (eq. 27: ``e_s = eta1 f``) come only from runs at ``rho_ref``, within
-  :data:`comparisons.material_gauge.PHI_TOLERANCE` in packing fraction; runs elsewhere are
+  :data:`comparisons.material_gauge.PHI_TOLERANCE` in packing fraction, measured against
+  measured (an eq.-27 row's phi is the mean measured phi of its group's runs, its target
+  ``phi_target`` only labels it; a run of an eq.-27 group counts as at it); runs elsewhere are
   named in the note, and a coefficient without a run at ``rho_ref`` is not determined (the
   note says so). ``rho_ref`` is the density where the most of {transients, cessations,
   eq.-27 densities} lie (ties: the transients'; :func:`comparisons.material_gauge.
@@ -64,7 +66,7 @@ from gsh_model.material import B_OVER_A_PAPER, Material
 from gsh_model.toml_io import dumps
 from workbench.core.atomic import atomic_write
 
-from .material_gauge import PHI_TOLERANCE, near, reference_phi, split
+from .material_gauge import PHI_TOLERANCE, Reference, reference, split
 from .material_params import (
     ASSUMED,
     DERIVED,
@@ -96,8 +98,8 @@ def fit_material(summary: dict[str, Any], rho_p: float | None,
     dens = rho_p if finite(rho_p) else None
     out = density_rows(taps, dens, bool(summary.get("compaction_shared")))
     # ---- the gauge: f(rho_ref) = 1, at the density where the most runs were measured
-    ref_phi = reference_phi([t["phi"] for t in tr], [c["phi"] for c in ces],
-                            [r["phi"] for r in eq27], phi_tol)
+    ref = reference(tr, ces, eq27, phi_tol)
+    ref_phi = ref.phi if ref is not None else None
     rho_ref = ref_phi * dens if ref_phi is not None and dens else None
     out["f"] = Parameter("f", ASSUMED, "", 1.0, observable="",
                          note="the unit of T_g: f(rho_ref) = 1, i.e. T_g = v_s in steady shear"
@@ -105,13 +107,14 @@ def fit_material(summary: dict[str, Any], rho_p: float | None,
                               f"within {phi_tol:g} of that phi count as at it"
                          if rho_ref else "the unit of T_g: f(rho_ref) = 1")
     if rho_ref:
-        used = [f"{len(split(rows, ref_phi, phi_tol)[0])} of {len(rows)} {what}"
+        used = [f"{len(split(rows, ref, phi_tol)[0])} of {len(rows)} {what}"
                 for rows, what in ((tr, "transients"), (ces, "cessations"),
                                    (eq27, "eq.-27 densities"))]
-        out["rho_ref"] = Parameter("rho_ref", ASSUMED, "kg/m^3", rho_ref, note=(
+        out["rho_ref"] = Parameter("rho_ref", ASSUMED, "kg/m^3", rho_ref, phi=ref_phi, note=(
             "the density of the gauge f(rho_ref) = 1: where the most of {transients, "
-            "cessations, eq.-27 densities} lie within the tolerance (ties: the transients'); "
-            "there: " + ", ".join(used)))
+            "cessations, eq.-27 densities} lie within the tolerance, measured phi against "
+            "measured phi (an eq.-27 density: the mean of its runs'; a run of an eq.-27 group "
+            "counts as at it; ties: the transients'); there: " + ", ".join(used)))
     b_over_a = tr[0].get("B_over_A") if tr else None
     out["B_over_A"] = Parameter("B_over_A", ASSUMED, "", b_over_a or B_OVER_A_PAPER,
                                 note=f"the paper's B/A = {B_OVER_A_PAPER:.4g}, assumed by the "
@@ -119,9 +122,9 @@ def fit_material(summary: dict[str, Any], rho_p: float | None,
                                      "compressional stiffness (e.g. the elastic response to a "
                                      "small strain reversal) would determine it")
     out["B0"] = b0_row(tr, out["rho_lp"], out["rho_cp"], dens)
-    out.update(transient_rows(tr, ref_phi, phi_tol))
-    out["R_T"] = r_t_row(ces, ref_phi, phi_tol)
-    out["eta1"] = eta1_row(eq27, ref_phi, phi_tol)
+    out.update(transient_rows(tr, ref, phi_tol))
+    out["R_T"] = r_t_row(ces, ref, phi_tol)
+    out["eta1"] = eta1_row(eq27, ref, phi_tol)
     # ---- b(rho): its value at rho_ref follows from the gauge; its shape does not
     have = all(out[k].status == DETERMINED for k in ("eta1", "R_T")) and rho_ref
     if have:
@@ -144,38 +147,39 @@ def fit_material(summary: dict[str, Any], rho_p: float | None,
                                         note="False: the paper's minimal model")
     out["alpha1"] = Parameter("alpha1", DERIVED, "", note=(
         "from Delta_c (alpha1 = Delta_c lam1 lam f^2); the material is written with Delta_c"))
-    tr_at_ref = bool(split(tr, ref_phi, phi_tol)[0])
-    out.update(_checks(summary, out, ref_phi, dens, b_over_a or B_OVER_A_PAPER, phi_tol,
+    tr_at_ref = bool(split(tr, ref, phi_tol)[0])
+    out.update(_checks(summary, out, ref, dens, b_over_a or B_OVER_A_PAPER, phi_tol,
                        tr_at_ref))
     return out
 
 
-def _checks(summary: dict[str, Any], out: dict[str, Parameter], ref_phi: float | None,
+def _checks(summary: dict[str, Any], out: dict[str, Parameter], ref: Reference | None,
             dens: float | None, b_over_a: float, tol: float, tr_at_ref: bool
             ) -> dict[str, Parameter]:
-    """Checks of the gauge's consequences: steady ``c_T`` and ``mu1`` at ``rho_ref``."""
+    """Checks of the gauge's consequences: steady ``c_T`` (at ``rho_ref``, else the nearest
+    eq.-27 density) and ``mu1`` at ``rho_ref``, each at the measured phi of its eq.-27 row."""
     checks: dict[str, Parameter] = {}
     c_T = [r for r in summary.get("eq27") or [] if finite(r.get("c_T"))
            and finite(r.get("c_T_err"))]
-    if "b_ref" in out and c_T:
-        row = min(c_T, key=lambda r: abs(r["phi"] - ref_phi))
+    if "b_ref" in out and c_T and ref is not None:
+        row = min(split(c_T, ref, tol)[0] or c_T, key=lambda r: abs(r["phi"] - ref.phi))
         pred = out["eta1"].value / (3.0 * out["R_T"].value * row["phi"] * dens)
         pe = pred * out["b_ref"].error / out["b_ref"].value
         checks["check_c_T"] = Parameter(
             "check_c_T", DERIVED, "", row["c_T"], row["c_T_err"],
-            observable=f"steady T_k = c_T v_s^2 at phi {row['phi']:g}",
+            observable=f"steady T_k = c_T v_s^2 at phi {row['phi']:g}", phi=row["phi"],
             note=f"predicted eta1 / (3 R_T rho) = {pred:.4g} +- {pe:.2g}; z = "
                  f"{(row['c_T'] - pred) / math.hypot(row['c_T_err'], pe):.2f}")
-    rows = [r for r in summary.get("eq27") or [] if ref_phi is not None and
-            near(r["phi"], ref_phi, tol) and finite(r.get("pi_c")) and finite(r.get("P_c"))
-            and r["P_c"] > 0]
+    rows = [r for r in split(summary.get("eq27") or [], ref, tol)[0]
+            if finite(r.get("pi_c")) and finite(r.get("P_c")) and r["P_c"] > 0]
     r = out.get("strain_ratio")
     if rows and r is not None and tr_at_ref:
-        row = min(rows, key=lambda x: abs(x["phi"] - ref_phi))
+        row = min(rows, key=lambda x: abs(x["phi"] - ref.phi))
         pred = mu1_of_strain_ratio(r.value, b_over_a)
         checks["check_mu1"] = Parameter(
             "check_mu1", DERIVED, "", row["pi_c"] / row["P_c"],
             observable=f"pi_c / P_c (sigma_s / P) from eq. 27 at phi {row['phi']:g}",
+            phi=row["phi"],
             note=f"predicted from the transients' u_c / Delta_c = {r.value:.4g}: {pred:.4g}")
     return checks
 

@@ -16,7 +16,9 @@ DETERMINED, ASSUMED, NOT_DETERMINED, DERIVED = ("determined", "fixed by assumpti
 class Parameter:
     """One row of the identifiability table. ``low``/``high``: the 2-sigma interval
     (``interval`` says how it was made); ``note``: the assumption (``fixed by assumption``),
-    what run would determine it (``not determined``), or how it follows from the data."""
+    what run would determine it (``not determined``), or how it follows from the data;
+    ``phi``: the measured packing fraction of the runs that fixed a row tied to a density (the
+    mean where several did), None for the others."""
 
     name: str
     status: str
@@ -28,6 +30,7 @@ class Parameter:
     interval: str = ""
     observable: str = ""
     note: str = ""
+    phi: float | None = None
 
     def toml(self) -> dict[str, Any]:
         """The ``[parameters.<name>]`` table (no None values: TOML has none)."""
@@ -38,6 +41,8 @@ class Parameter:
         if self.low is not None and self.high is not None:
             out["interval_2sigma"] = [float(self.low), float(self.high)]
             out["interval"] = self.interval
+        if self.phi is not None:
+            out["phi"] = float(self.phi)
         if self.observable:
             out["observable"] = self.observable
         key = {ASSUMED: "assumption", NOT_DETERMINED: "needs"}.get(self.status, "note")

@@ -9,7 +9,7 @@ import math
 from gsh_model.material import B_OVER_A_PAPER, B_shape, rho_bar_of
 
 from .averaging import WeightedMean, wmean
-from .material_gauge import elsewhere, split
+from .material_gauge import Reference, elsewhere, split
 from .material_params import (
     DERIVED,
     DETERMINED,
@@ -122,7 +122,7 @@ def strain_ratio(t: dict) -> tuple[float, float]:
 _NEED_TR = "start-up transients (shear from rest) at I <= 0.02"
 
 
-def transient_rows(tr: list[dict], ref: float | None, tol: float) -> dict[str, Parameter]:
+def transient_rows(tr: list[dict], ref: Reference | None, tol: float) -> dict[str, Parameter]:
     """``lam``, ``lam1`` (the gauge: runs at ``rho_ref`` only), ``Delta_c`` and the strain
     ratio ``u_c / Delta_c`` from the same runs (module docstring)."""
     at, off = split(tr, ref, tol)
@@ -135,19 +135,20 @@ def transient_rows(tr: list[dict], ref: float | None, tol: float) -> dict[str, P
             if off else ""
         if not at:
             out[name] = Parameter(name, NOT_DETERMINED, "", note=join_notes(
-                _NEED_TR + (f" at rho_ref (phi {ref:.4g})" if tr else ""), lost))
+                _NEED_TR + (f" at rho_ref (phi {ref.phi:.4g})" if tr else ""), lost))
             continue
         m = wmean([t[key] for t in at], [t[f"{key}_err"] for t in at])
         p = resolved(linearised(Parameter(
             name, DETERMINED, "", m.value, m.error,
-            observable=f"start-up transients (eq. 3b-6): {what}, {len(at)} run(s)")))
+            observable=f"start-up transients (eq. 3b-6): {what}, {len(at)} run(s)",
+            phi=mean_phi(at))))
         out[name] = noted(p, gauge if p.status == DETERMINED else "", m.note(), lost)
     crit = critical_strain_rows(tr, at, out["lam"], ref)
     return {"Delta_c": crit.pop("Delta_c"), **out, **crit}
 
 
-def critical_strain_rows(tr: list[dict], at: list[dict], lam: Parameter, ref: float | None
-                         ) -> dict[str, Parameter]:
+def critical_strain_rows(tr: list[dict], at: list[dict], lam: Parameter,
+                         ref: Reference | None) -> dict[str, Parameter]:
     """``Delta_c`` and the strain ratio ``r = u_c / Delta_c`` (a derived row) from the
     transients ``at`` ``rho_ref`` (consistent with ``lam``), else from all of ``tr``."""
     out: dict[str, Parameter] = {}
@@ -157,7 +158,7 @@ def critical_strain_rows(tr: list[dict], at: list[dict], lam: Parameter, ref: fl
         return out
     ratios = [strain_ratio(t) for t in runs]
     r = wmean([x for x, _ in ratios], [e for _, e in ratios])
-    where = f"at rho_ref (phi {ref:.4g})" if at else \
+    where = f"at rho_ref (phi {ref.phi:.4g})" if at else \
         "at phi " + ", ".join(f"{t['phi']:.4g}" for t in runs) + " (none at rho_ref; " \
         "Delta_c, a strain, has no gauge, and gsh_model.Material takes it density-independent)"
     out["strain_ratio"] = linearised(Parameter(
@@ -198,7 +199,7 @@ def critical_strain_rows(tr: list[dict], at: list[dict], lam: Parameter, ref: fl
     return out
 
 
-def r_t_row(ces: list[dict], ref: float | None, tol: float) -> Parameter:
+def r_t_row(ces: list[dict], ref: Reference | None, tol: float) -> Parameter:
     """``R_T = 1 / (tau v_s0)`` from the cessations at ``rho_ref``."""
     if not ces:
         return Parameter("R_T", NOT_DETERMINED, "", note=NEEDS["R_T"])
@@ -212,34 +213,59 @@ def r_t_row(ces: list[dict], ref: float | None, tol: float) -> Parameter:
                      lambda c: "{:.4g} +- {:.2g}".format(*value(c)), ref, tol)
     if not at:
         return Parameter("R_T", NOT_DETERMINED, "", note=join_notes(
-            f"{NEEDS['R_T']} at rho_ref (phi {ref:.4g})", lost))
+            f"{NEEDS['R_T']} at rho_ref (phi {ref.phi:.4g})", lost))
     m = wmean(*zip(*[value(c) for c in at], strict=True))
     p = resolved(linearised(Parameter(
         "R_T", DETERMINED, "", m.value, m.error,
         observable=f"cessation: T_k = T0 / (1 + t/tau)^2, R_T = 1 / (tau v_s0), {len(at)} "
-                   "run(s)")))
+                   "run(s)", phi=mean_phi(at))))
     return noted(p, f"in the gauge f(rho_ref) = 1: {len(at)} run(s) within {tol:g} of "
                  "phi_ref" if p.status == DETERMINED else "", m.note(), lost)
 
 
-def eta1_row(eq27: list[dict], ref: float | None, tol: float) -> Parameter:
-    """``eta1 = e_s`` of the eq.-27 row at ``rho_ref`` (the nearest within the tolerance)."""
+def eta1_row(eq27: list[dict], ref: Reference | None, tol: float) -> Parameter:
+    """``eta1 = e_s`` of the eq.-27 row at ``rho_ref`` (the nearest of those at it), its
+    density the measured mean phi of the row's runs (``phi_target``: the group's target)."""
     need = "steady shear at >= 3 rates at one density (eq. 27)"
     if not eq27 or ref is None:
         return Parameter("eta1", NOT_DETERMINED, "Pa s^2", note=need)
     at, off = split(eq27, ref, tol)
     if not at:
         return Parameter("eta1", NOT_DETERMINED, "Pa s^2", note=join_notes(
-            f"{need} at rho_ref (phi {ref:.4g})",
+            f"{need} at rho_ref (phi {ref.phi:.4g})",
             elsewhere("eq.-27 rows with e_s = eta1 f =", off,
                       lambda r: f"{r['e_s']:.4g} +- {r['e_s_err']:.2g}", ref, tol)))
-    row = min(at, key=lambda r: abs(r["phi"] - ref))
+    row = min(at, key=lambda r: abs(r["phi"] - ref.phi))
     return resolved(linearised(Parameter(
         "eta1", DETERMINED, "Pa s^2", row["e_s"], row["e_s_err"],
-        observable=f"steady shear, eq. 27: sigma_s = pi_c + e_s v_s^2 at phi {row['phi']:g}"
-                   f" ({row['n_runs']} runs), e_s = eta1 f",
-        note="in the gauge f(rho_ref) = 1")))
+        observable=f"steady shear, eq. 27: sigma_s = pi_c + e_s v_s^2 at phi {row['phi']:.4g}"
+                   f" ({row['n_runs']} runs{group_text(row)}), e_s = eta1 f",
+        note=join_notes("in the gauge f(rho_ref) = 1", spread_note(row, tol)),
+        phi=row["phi"])))
 
 
-__all__ = ["b0_row", "critical_strain_rows", "density_rows", "eta1_row", "r_t_row",
-           "strain_ratio", "transient_rows"]
+def mean_phi(rows: list[dict]) -> float | None:
+    """The mean measured phi of ``rows`` (None without any)."""
+    return sum(r["phi"] for r in rows) / len(rows) if rows else None
+
+
+def group_text(row: dict) -> str:
+    """``; measured mean of phi a-b, target t`` for an eq.-27 row that has them."""
+    lo, hi, target = row.get("phi_min"), row.get("phi_max"), row.get("phi_target")
+    parts = [f"the measured mean of phi {lo:.4g} to {hi:.4g}" if finite(lo) and finite(hi)
+             else "", f"target phi {target:g}" if finite(target) else ""]
+    return "".join(f"; {p}" for p in parts if p)
+
+
+def spread_note(row: dict, tol: float) -> str:
+    """A warning where an eq.-27 group's runs span more than the gauge's tolerance either
+    side: its ``e_s`` then mixes densities whose ``f`` differ (empty otherwise)."""
+    lo, hi = row.get("phi_min"), row.get("phi_max")
+    if not (finite(lo) and finite(hi)) or hi - lo <= 2 * tol + 1e-12:
+        return ""
+    return (f"the group's runs span phi {lo:.4g} to {hi:.4g}, wider than +-{tol:g}: e_s "
+            "mixes densities whose f differ by an amount the shape of b(rho) fixes")
+
+
+__all__ = ["b0_row", "critical_strain_rows", "density_rows", "eta1_row", "group_text",
+           "mean_phi", "r_t_row", "spread_note", "strain_ratio", "transient_rows"]

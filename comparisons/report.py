@@ -39,6 +39,7 @@ from .html_report import write_html
 from .kinetic import pressure_ratio
 from .rheology import (
     density_independence,
+    eq27_summary,
     fit_mu,
     fit_mu_hat,
     fit_mu_I_on_mu_s,
@@ -67,10 +68,6 @@ def _value(r: Any, name: str, err: bool = False) -> float | None:
 def _preferred(gsh: Any, mu_i: Any) -> str | None:
     ok = {k: v for k, v in (("gsh", gsh), ("mu_I", mu_i)) if isinstance(v, FitResult)}
     return compare(ok)["preferred"] if len(ok) == 2 else next(iter(ok), None)
-
-
-_EQ27 = (("pressure", "P_c"), ("pressure", "e_p"), ("shear", "pi_c"), ("shear", "e_s"),
-         ("T_k_gsh", "c_T"))
 
 
 def _rheology(df: pd.DataFrame, out: Path, reports: dict, summary: dict) -> list[str]:
@@ -122,13 +119,7 @@ def _rheology(df: pd.DataFrame, out: Path, reports: dict, summary: dict) -> list
     }
     summary["bagnold"] = expo.bagnold_summary()
     # eq. 27 and GSH's steady T_k per phi, for the fitted material (comparisons.material_fit)
-    summary["eq27"] = [
-        {"phi": row["phi"], "n_runs": row["n_runs"],
-         **{k: _value(row[fit], k) for fit, k in _EQ27},
-         **{f"{k}_err": _value(row[fit], k, True) for fit, k in _EQ27},
-         "units": "P_c, pi_c in Pa; e_p, e_s in Pa s^2; c_T dimensionless (T_k = c_T v_s^2 in "
-                  "m^2/s^2, v_s = |v*_ij| in 1/s); pi_c, e_s for sigma_s = |sigma*_ij|"}
-        for row in per_phi]
+    summary["eq27"] = eq27_summary(per_phi)
     summary["kinetic_pressure"] = [
         {"run_id": r["run_id"], "phi": r["phi"], "I": r["I"], "ratio": r["ratio"],
          "ratio_err": r["ratio_err"]} for r in kin.to_dict("records")]

@@ -48,7 +48,10 @@ def fit_mu(df: pd.DataFrame) -> dict[str, object]:
 
 
 def phi_groups(df: pd.DataFrame, decimals: int = 2):
-    """Runs grouped by their (rounded) target volume fraction, or the measured one."""
+    """Runs grouped by their (rounded) target volume fraction, or the measured one. The key
+    labels the group; where the density itself matters (the fitted material's gauge), use
+    the group's measured ``phi`` (``phi_measured`` of :func:`fit_per_phi`): a DEM slab's
+    measured phi differs from the prepared target (by 0.006 and more between walls)."""
     return df.groupby(_phi_key(df, decimals))
 
 
@@ -66,7 +69,9 @@ def _fit_or_error(*args, **kwargs):
 
 
 def fit_per_phi(df: pd.DataFrame, decimals: int = 2) -> list[dict[str, object]]:
-    """Per (rounded) target volume fraction with at least 3 runs:
+    """Per (rounded) target volume fraction with at least 3 runs (``phi``: the group's key;
+    ``phi_measured``: the mean measured ``phi`` of its runs, ``phi_min``/``phi_max`` their
+    range; ``run_ids``: its runs, as the table names them):
 
     * ``bagnold``: ``T_k = c v_s^n`` (GSH / Bagnold: n = 2), and ``T_k_gsh``: GSH's own
       ``T_k = c_T v_s^2`` (:func:`.gsh_laws.gsh_T_k`, ``c_T = eta1 / (3 R_T rho)``);
@@ -80,7 +85,11 @@ def fit_per_phi(df: pd.DataFrame, decimals: int = 2) -> list[dict[str, object]]:
         if len(g) < 3:
             continue
         v = g["v_s"].to_numpy()
-        row: dict[str, object] = {"phi": float(phi), "n_runs": len(g)}
+        row: dict[str, object] = {"phi": float(phi), "n_runs": len(g),
+                                  "phi_measured": float(g["phi"].mean()),
+                                  "phi_min": float(g["phi"].min()),
+                                  "phi_max": float(g["phi"].max()),
+                                  "run_ids": [str(r) for r in g["run_id"]]}
         tk, tke = g["T_k"].to_numpy(), g["T_k_err"].to_numpy()
         row["bagnold"] = _fit_or_error(power_law, v, tk, tke,
                                        p0=[float(tk.mean() / v.mean()**2), 2.0],
@@ -113,6 +122,30 @@ def fit_per_phi(df: pd.DataFrame, decimals: int = 2) -> list[dict[str, object]]:
                 row[name], row[f"{name}_err"] = val, val * rel if np.isfinite(val) else np.nan
         rows.append(row)
     return rows
+
+
+_EQ27 = (("pressure", "P_c"), ("pressure", "e_p"), ("shear", "pi_c"), ("shear", "e_s"),
+         ("T_k_gsh", "c_T"))
+
+
+def eq27_summary(per_phi: list[dict[str, object]]) -> list[dict[str, object]]:
+    """The fit summary's ``eq27`` rows (read by :mod:`comparisons.material_fit`), one per
+    group of :func:`fit_per_phi`: ``phi``, the *measured* mean packing fraction of its runs
+    (the gauge compares measured densities), ``phi_target`` (the group's key: the target,
+    rounded), ``phi_min``/``phi_max``, ``run_ids``, ``n_runs`` and each eq.-27 coefficient
+    with its error (None where its fit failed)."""
+    def value(fit, name: str, err: bool = False) -> float | None:
+        return (fit.errors if err else fit.params)[name] if isinstance(fit, FitResult) \
+            else None
+
+    return [{"phi": row["phi_measured"], "phi_target": row["phi"], "phi_min": row["phi_min"],
+             "phi_max": row["phi_max"], "run_ids": list(row["run_ids"]),
+             "n_runs": row["n_runs"],
+             **{k: value(row[fit], k) for fit, k in _EQ27},
+             **{f"{k}_err": value(row[fit], k, True) for fit, k in _EQ27},
+             "units": "P_c, pi_c in Pa; e_p, e_s in Pa s^2; c_T dimensionless (T_k = c_T v_s^2 "
+                      "in m^2/s^2, v_s = |v*_ij| in 1/s); pi_c, e_s for sigma_s = |sigma*_ij|"}
+            for row in per_phi]
 
 
 def density_independence(per_phi: list[dict[str, object]], name: str) -> dict[str, object]:
