@@ -13,7 +13,8 @@ What fixes what (SI units; ``rho = phi rho_p`` in kg/m^3; ``v_s = |v*_ij|``):
 * ``B0`` from ``B(rho)`` of the start-up transients (eq. 3b-6 fit) divided by
   :func:`gsh_model.material.B_shape` at each run's density (needs ``rho_lp``, ``rho_cp``),
   every transient at whatever density (``B`` has no gauge); the shape's error, common to
-  every run, is added to that of the mean;
+  every run, is added to that of the mean; ``B_transient`` (a derived row) is ``B`` itself at
+  the transients' measured density (its ``phi``), which needs no tapping;
 * ``B_over_A`` is the paper's value (``B_OVER_A_PAPER``), which the 3b-6 fit assumes;
 * the scale of ``T_g`` is a gauge: every mechanical observable is unchanged by
   ``T_g -> s T_g`` with ``b -> b/s^2`` and ``R_T, eta1, lam, lam1 -> /s``. It is fixed by
@@ -78,7 +79,14 @@ from .material_params import (
     finite,
     linearised,
 )
-from .material_rows import b0_row, density_rows, eta1_row, r_t_row, transient_rows
+from .material_rows import (
+    b0_row,
+    b_transient_row,
+    density_rows,
+    eta1_row,
+    r_t_row,
+    transient_rows,
+)
 
 
 def fit_material(summary: dict[str, Any], rho_p: float | None,
@@ -87,7 +95,8 @@ def fit_material(summary: dict[str, Any], rho_p: float | None,
     grains of density ``rho_p`` (kg/m^3; None: no density can be given in kg/m^3, and what
     needs one is not determined); runs within ``phi_tol`` (packing fraction) of ``rho_ref``
     count as at it. Keys: the ``Material`` coefficients, then derived rows (``f``,
-    ``rho_ref``, ``strain_ratio``, ``b_ref``, ``alpha1``) and checks (``check_*``)."""
+    ``rho_ref``, ``B_transient``, ``strain_ratio``, ``b_ref``, ``alpha1``) and checks
+    (``check_*``)."""
     tr = [t for t in summary.get("transients") or [] if finite(t.get("B"))]
     taps = [c for c in summary.get("compaction") or [] if finite(c.get("phi_cp"))
             and finite(c.get("phi_cp_err")) and finite(c.get("phi_lp_err"))]
@@ -122,6 +131,7 @@ def fit_material(summary: dict[str, Any], rho_p: float | None,
                                      "compressional stiffness (e.g. the elastic response to a "
                                      "small strain reversal) would determine it")
     out["B0"] = b0_row(tr, out["rho_lp"], out["rho_cp"], dens)
+    out["B_transient"] = b_transient_row(tr, ref, phi_tol)
     out.update(transient_rows(tr, ref, phi_tol))
     out["R_T"] = r_t_row(ces, ref, phi_tol)
     out["eta1"] = eta1_row(eq27, ref, phi_tol)

@@ -109,6 +109,24 @@ def b0_row(tr: list[dict], lp: Parameter, cp: Parameter, dens: float | None) -> 
     return resolved(linearised(p))
 
 
+def b_transient_row(tr: list[dict], ref: Reference | None, tol: float) -> Parameter:
+    """``B_transient``: ``B(rho)`` as the transients measured it, at their measured density
+    (``phi``), with no B_shape: the weighted mean of the transients at ``rho_ref``, or,
+    without one there, of those within ``tol`` of the first transient."""
+    if not tr:
+        return Parameter("B_transient", NOT_DETERMINED, "Pa", note=(
+            "start-up transients (kind shear with transients) at I <= 0.02"))
+    runs = split(tr, ref, tol)[0] or split(tr, Reference(tr[0]["phi"]), tol)[0]
+    m = wmean([t["B"] for t in runs], [t["B_err"] for t in runs])
+    phi = mean_phi(runs)
+    return noted(linearised(Parameter(
+        "B_transient", DERIVED, "Pa", m.value, m.error, phi=phi,
+        observable=f"start-up transients (eq. 3b-6): B(rho) at phi {phi:.4g}, {len(runs)} "
+                   "run(s)",
+        note=f"B at the transients' measured density only (phi {phi:.4g}; B0 = B / B_shape "
+             "holds at any density but needs rho_lp, rho_cp)")), m.note("runs"))
+
+
 def strain_ratio(t: dict) -> tuple[float, float]:
     """``r = u_c / Delta_c`` of one transient and its error: the fit's (from its covariance),
     or, in a summary without it, from ``u_c``'s and ``Delta_c``'s errors taken as
@@ -267,5 +285,6 @@ def spread_note(row: dict, tol: float) -> str:
             "mixes densities whose f differ by an amount the shape of b(rho) fixes")
 
 
-__all__ = ["b0_row", "critical_strain_rows", "density_rows", "eta1_row", "group_text",
-           "mean_phi", "r_t_row", "spread_note", "strain_ratio", "transient_rows"]
+__all__ = ["b0_row", "b_transient_row", "critical_strain_rows", "density_rows", "eta1_row",
+           "group_text", "mean_phi", "r_t_row", "spread_note", "strain_ratio",
+           "transient_rows"]

@@ -100,3 +100,17 @@ def test_a_cessation_that_is_one_of_the_eq27_groups_runs_is_at_its_density():
                           "eq27": [_group(["a", "b", "c"])]}, RHO_P)
     assert NOT_DETERMINED in (other["R_T"].status, other["eta1"].status)
     assert "measured phi not within 0.005" in (other["R_T"].note + other["eta1"].note)
+
+
+def test_B_transient_is_the_transients_B_at_their_measured_density():
+    """Without tapping B0 is not determined; B_transient gives B as measured, at the gauge's
+    transients' measured phi (two runs there: their weighted mean; the one at 0.616 is left
+    out), for predictions at that density."""
+    far = {**_transient("tr2", 0.616), "B": 2e5}
+    p = fit_material({"transients": [_transient("tr1"), {**_transient("tr3"), "B": 1.02e5},
+                                     far], "cooling": [_cessation()]}, RHO_P)
+    assert p["B0"].status == NOT_DETERMINED
+    b = p["B_transient"].toml()
+    assert b["status"] == "derived" and b["phi"] == pytest.approx(PHI)
+    assert b["value"] == pytest.approx(1.01e5) and b["error"] == pytest.approx(1e3)
+    assert "2 run(s)" in b["observable"] and "chi^2/dof = 2" in b["note"]
