@@ -8,6 +8,8 @@ import math
 from dataclasses import dataclass
 from typing import Any
 
+from gsh_model.material import rho_bar_of
+
 DETERMINED, ASSUMED, NOT_DETERMINED, DERIVED = ("determined", "fixed by assumption",
                                                 "not determined", "derived")
 
@@ -71,7 +73,8 @@ def noted(p: Parameter, *parts: str) -> Parameter:
 
 
 #: a fitted coefficient whose standard error exceeds this fraction of its value is reported
-#: as not determined (its 2-sigma interval would reach zero or beyond)
+#: as not determined (its 2-sigma interval would reach zero or beyond); a density (rho_lp,
+#: rho_cp) is judged against the window rho_cp - rho_lp instead (:func:`resolved_density`)
 MAX_RELATIVE_ERROR = 0.5
 
 #: what run would determine each coefficient the data left unresolved
@@ -100,6 +103,55 @@ def resolved(p: Parameter) -> Parameter:
     return p
 
 
+def resolved_density(p: Parameter, rho_lp: float, rho_cp: float, rho_p: float) -> Parameter:
+    """``rho_lp`` or ``rho_cp`` (kg/m^3) itself, or ``not determined`` (the unresolved value,
+    error and every reason in the note). A density is judged by what it is used for, not by
+    its error relative to its own value (an absolute density of ~1500 kg/m^3 would pass
+    ``MAX_RELATIVE_ERROR`` with an interval spanning every packing): it is determined only
+    where
+
+    * its error is at most :data:`MAX_RELATIVE_ERROR` of the window ``rho_cp - rho_lp`` (where
+      ``B(rho)`` rises from ``rho_bar`` to its divergence at ``rho_cp``; ``rho_cp - rho_bar =
+      (20/9) (rho_cp - rho_lp)``), and
+    * its 2-sigma interval ``[low, high]`` is physical: for ``rho_lp``, ``rho_bar = (20 low -
+      11 rho_cp) / 9 > 0`` (B vanishes at a positive density) and ``high < rho_cp``; for
+      ``rho_cp``, ``low > rho_lp`` and ``high < rho_p`` (phi_cp < 1).
+
+    >>> lp = Parameter("rho_lp", DETERMINED, "kg/m^3", 1483.0, 140.0, 680.0, 1483.0)
+    >>> print(resolved_density(lp, 1483.0, 1513.0, 2500.0).note)  # doctest: +ELLIPSIS
+    the data do not resolve it (1.48e+03 +- 1.4e+02): its error exceeds 0.5 of the window ...
+    """
+    if p.status != DETERMINED:
+        return p
+    low = p.low if p.low is not None else p.value - 2 * p.error
+    high = p.high if p.high is not None else p.value + 2 * p.error
+    window = rho_cp - rho_lp
+    why = []
+    if not window > 0:
+        why.append(f"rho_lp {rho_lp:.4g} is not below rho_cp {rho_cp:.4g}")
+    elif not p.error <= MAX_RELATIVE_ERROR * window:
+        why.append(f"its error exceeds {MAX_RELATIVE_ERROR:g} of the window rho_cp - rho_lp "
+                   f"= {window:.3g} kg/m^3")
+    if p.name == "rho_lp":
+        bar = rho_bar_of(low, rho_cp)
+        if not bar > 0:
+            why.append(f"its 2-sigma interval [{low:.4g}, {high:.4g}] reaches rho_bar = (20 "
+                       f"rho_lp - 11 rho_cp) / 9 = {bar:.4g} <= 0 (phi_bar {bar / rho_p:.3g})")
+        if not high < rho_cp:
+            why.append(f"its 2-sigma interval reaches rho_cp ({high:.4g} >= {rho_cp:.4g})")
+    else:
+        if not low > rho_lp:
+            why.append(f"its 2-sigma interval reaches rho_lp ({low:.4g} <= {rho_lp:.4g})")
+        if not high < rho_p:
+            why.append(f"its 2-sigma interval reaches phi = 1 ({high:.4g} >= rho_p "
+                       f"{rho_p:.4g})")
+    if not why:
+        return p
+    return Parameter(p.name, NOT_DETERMINED, p.units, observable=p.observable,
+                     note=f"the data do not resolve it ({p.value:.3g} +- {p.error:.2g}): "
+                          + "; ".join(why) + "; " + NEEDS.get(p.name, ""))
+
+
 #: what the synthetic tests measured for the tapping intervals (tests/test_fits_gsh.py:
 #: GSH compaction data made by gsh_model, 30 taps, the fit's own noise model)
 TAP_COVERAGE = {
@@ -116,4 +168,4 @@ TAP_COVERAGE = {
 
 __all__ = ["ASSUMED", "DERIVED", "DETERMINED", "MAX_RELATIVE_ERROR", "NEEDS", "NOT_DETERMINED",
            "TAP_COVERAGE", "Parameter", "finite", "join_notes", "linearised", "noted",
-           "resolved"]
+           "resolved", "resolved_density"]

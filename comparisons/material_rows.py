@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import math
 
-from gsh_model.material import B_OVER_A_PAPER, B_shape, rho_bar_of
+from gsh_model.material import B_OVER_A_PAPER, EXP_B, B_shape, rho_bar_of
 
 from .averaging import WeightedMean, wmean
 from .material_gauge import Reference, elsewhere, split
@@ -22,11 +22,14 @@ from .material_params import (
     linearised,
     noted,
     resolved,
+    resolved_density,
 )
 
 
 def density_rows(taps: list[dict], dens: float | None, shared: bool) -> dict[str, Parameter]:
-    """``rho_cp``, ``rho_lp`` from the tapping's GSH compaction fit (one or several Gammas)."""
+    """``rho_cp``, ``rho_lp`` from the tapping's GSH compaction fit (one or several Gammas),
+    each determined only where its interval is physical and narrow against the window
+    ``rho_cp - rho_lp`` (:func:`comparisons.material_params.resolved_density`)."""
     out: dict[str, Parameter] = {}
     assumed = "with P/B0 fixed by B0 = the grains' Young's modulus (an assumption)"
     where = " (the tapping of the whole sweep, fitted once for every flow)" if shared else ""
@@ -45,13 +48,16 @@ def density_rows(taps: list[dict], dens: float | None, shared: bool) -> dict[str
         lo, hi = taps[0].get(f"{key}_lo"), taps[0].get(f"{key}_hi")
         if len(taps) == 1 and finite(lo) and finite(hi):
             p.low, p.high, p.interval = lo * dens, hi * dens, "profile likelihood"
-            out[name] = resolved(p)
+            out[name] = p
             continue
         if len(taps) > 1:
             p.note = (f"{assumed}; the linearised interval of the weighted mean of "
                       f"{len(taps)} Gammas (one Gamma's profile interval does not "
                       f"average): {TAP_COVERAGE[key + '_linear']}; {m.note('Gammas')}")
-        out[name] = resolved(linearised(p))
+        out[name] = linearised(p)
+    if out["rho_cp"].status == out["rho_lp"].status == DETERMINED:
+        lp, cp = out["rho_lp"].value, out["rho_cp"].value
+        out = {k: resolved_density(p, lp, cp, dens) for k, p in out.items()}
     return out
 
 
@@ -72,7 +78,7 @@ def b0_row(tr: list[dict], lp: Parameter, cp: Parameter, dens: float | None) -> 
     outside = [t["phi"] for t in tr if not bar < t["phi"] * dens < cp.value]
     window = (f"rho_bar < rho < rho_cp of the tapping fit (phi {bar / dens:.4g} to "
               f"{cp.value / dens:.4g}), where B(rho) = B0 B_shape is not real (a negative "
-              "base to the power 0.15)")
+              f"base to the power {EXP_B:g})")
     if not inside:
         return Parameter("B0", NOT_DETERMINED, "Pa", note=(
             "the transients' density (phi " + ", ".join(f"{x:.4g}" for x in outside) +

@@ -86,10 +86,15 @@ def cessation_table(m, run_id: str = "c", v_s0: float = 4.0, seed: int = 2,
                          "T_k": tk * np.exp(0.02 * rng.normal(size=t.size))})
 
 
-def tapping_table(m, run_id: str = "t", seed: int = 3) -> pd.DataFrame:
-    """30 taps at Gamma 2 compacting by GSH (phi0 0.59, dose 30 per tap), noise 2e-4."""
-    n = np.arange(31.0)
-    phi = gsh_model.compaction.packing_after_taps(n, m.rho_lp / RHO_P, m.rho_cp / RHO_P, 0.59,
+def tapping_table(m, run_id: str = "t", seed: int = 3, phi0: float = 0.54,
+                  taps: int = 100) -> pd.DataFrame:
+    """``taps`` taps at Gamma 2 compacting by GSH from ``phi0`` (dose 30 per tap), noise 2e-4.
+    The default starts well below phi_lp and ends at phi_cp, so that the compaction fit
+    resolves phi_lp (+-0.0015 in 6 of 6 seeds for the tests' material); 30 taps from 0.59
+    (above phi_lp 0.585) gave phi_lp +-0.03 to 0.1, an interval reaching phi_bar < 0, which
+    comparisons.material_params.resolved_density does not call determined."""
+    n = np.arange(taps + 1.0)
+    phi = gsh_model.compaction.packing_after_taps(n, m.rho_lp / RHO_P, m.rho_cp / RHO_P, phi0,
                                                   30.0, P_OVER_B0)
     phi = phi + np.random.default_rng(seed).normal(scale=2e-4, size=n.size)
     return pd.DataFrame({"run_id": run_id, "gamma": 2.0, "tap": n, "phi": phi,

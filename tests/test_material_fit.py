@@ -88,12 +88,14 @@ def test_every_determined_coefficient_is_the_generating_one(fitted):
         assert p.status in (DETERMINED, "derived"), (name, p)
         assert abs(p.value - truth) <= 3 * p.error, (name, truth, p)
         assert p.low < p.value < p.high, (name, p)
-    # rho_lp is fixed loosely by 30 taps (+- 17 %): B0's error carries it, the interval is the
-    # linearised one; Delta_c, fixed by the transient alone, has its profile interval
-    assert params["rho_lp"].error > 0.1 * params["rho_lp"].value
+    # rho_lp is resolved by 100 taps from below phi_lp (+- 0.25 %; 30 taps from above it gave
+    # +- 17 %, an interval reaching phi_bar < 0, not determined now: test_material_densities);
+    # B0's error carries the B_shape error (the interval is the linearised one); Delta_c, fixed
+    # by the transient alone, has its profile interval
+    assert params["rho_lp"].error < 0.01 * params["rho_lp"].value
     assert params["B0"].interval == "linearised"
-    assert params["B0"].error > 10 * params["Delta_c"].error / params["Delta_c"].value * \
-        params["B0"].value
+    (tr,) = summary["transients"]   # B0's relative error: the transient's B's and B_shape's
+    assert params["B0"].error / params["B0"].value > 1.02 * tr["B_err"] / tr["B"]
     assert params["Delta_c"].interval == "profile likelihood"
     # one Gamma: rho_lp's and rho_cp's intervals are the compaction fit's profile intervals
     (tap,) = summary["compaction"]

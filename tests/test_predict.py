@@ -109,7 +109,7 @@ def test_held_back_runs_of_the_same_material_are_predicted_within_errors(fitted)
     _, out, tables = fitted
     fm = FittedMaterial.from_toml(out / "material.toml")
     preds = predict_tables(fm, _held(TRUE, "", 10), set(tables["results"]["run_id"]))
-    got = _by(preds)
+    got = _by([p for p in preds if not p.is_series])   # h-slow's start-up series: below
     # at the gauge density and a slow rate everything steady is determined by the material
     for q in ("P", "mu_s", "T_k"):
         p = got[("h-slow", q)]
