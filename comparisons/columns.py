@@ -34,6 +34,9 @@ COLUMNS = {
     "I": ("", "inertial number gamma_dot d / sqrt(P / rho_p)"),
     "T_k": ("m^2/s^2", "translational velocity variance per unit mass"),
     "replica_group": ("", "runs that differ only in their seed share it (optional)"),
+    "steady_group": ("", "runs whose scenes differ only in what happens after the steady "
+                     "window (simple shear: the cessation settings) share it: one steady "
+                     "state, fitted once (optional; comparisons.duplicates)"),
 }
 REQUIRED = ["run_id", "kind", "phi", "shear_rate_measured", "d", "rho_p", "friction",
             "restitution", "P", "tau", "sigma_s", "mu", "I", "T_k"]

@@ -198,6 +198,12 @@ def verdicts(summary: dict[str, Any], tables: dict[str, pd.DataFrame]) -> list[s
         out.append(f"Approach to the critical state (run {t['run_id']}, φ {t['phi']:.3f}): "
                    f"λf = {_pm(t.get('lambda_f'), t.get('lambda_f_err'), '.2g')}, λ1f = "
                    f"{_pm(t.get('lambda1_f'), t.get('lambda1_f_err'), '.2g')}.")
+    if summary.get("steady_duplicates"):
+        dups = summary["steady_duplicates"]
+        out.append(f"{len(dups)} run(s) left out of the steady and start-up fits: each "
+                   "duplicates a fitted run's steady window (a cessation run and the run of "
+                   "the same scene otherwise): " + ", ".join(
+                       f"{d['run_id']} (= {d['same_as']})" for d in dups) + ".")
     if summary.get("replica_groups_averaged"):
         out.append(f"{summary['replica_groups_averaged']} group(s) of seeded replicas entered "
                    "the fits as one point each (mean, error max(spread, block error)/√n).")

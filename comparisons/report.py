@@ -33,6 +33,7 @@ from .columns import check_table, replica_means
 from .compaction import PROFILED as COMPACTION_PROFILED
 from .compaction import fit_tapping
 from .cooling import fit_cessation
+from .duplicates import aliases, drop_steady_duplicates
 from .exponent_report import cooling_exponents, rheology_exponents, write_rheology
 from .fitting import FitResult
 from .html_report import write_html
@@ -119,7 +120,7 @@ def _rheology(df: pd.DataFrame, out: Path, reports: dict, summary: dict) -> list
     }
     summary["bagnold"] = expo.bagnold_summary()
     # eq. 27 and GSH's steady T_k per phi, for the fitted material (comparisons.material_fit)
-    summary["eq27"] = eq27_summary(per_phi)
+    summary["eq27"] = eq27_summary(per_phi, aliases(summary.get("steady_duplicates") or []))
     summary["kinetic_pressure"] = [
         {"run_id": r["run_id"], "phi": r["phi"], "I": r["I"], "ratio": r["ratio"],
          "ratio_err": r["ratio_err"]} for r in kin.to_dict("records")]
@@ -245,8 +246,10 @@ def run_fits(tables: dict[str, pd.DataFrame | None], out: str | Path,
     reports: dict[str, Any] = {}
     summary: dict[str, Any] = {"rheology": None, "bagnold": []}
     files: list[str] = []
-    if "results" in tables:
+    if "results" in tables:   # every run given (predictions mark these as fitted)
         atomic_csv(tables["results"], out / "results.csv")
+    # one steady state enters once (a cessation run and the grid run of its scene otherwise)
+    tables, summary["steady_duplicates"] = drop_steady_duplicates(tables)
     for section in sections:
         if all(k in tables for k in section.needs):
             files += section.run(tables, out, reports, summary)

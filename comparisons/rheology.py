@@ -128,18 +128,24 @@ _EQ27 = (("pressure", "P_c"), ("pressure", "e_p"), ("shear", "pi_c"), ("shear", 
          ("T_k_gsh", "c_T"))
 
 
-def eq27_summary(per_phi: list[dict[str, object]]) -> list[dict[str, object]]:
+def eq27_summary(per_phi: list[dict[str, object]],
+                 aliases: dict[str, list[str]] | None = None) -> list[dict[str, object]]:
     """The fit summary's ``eq27`` rows (read by :mod:`comparisons.material_fit`), one per
     group of :func:`fit_per_phi`: ``phi``, the *measured* mean packing fraction of its runs
     (the gauge compares measured densities), ``phi_target`` (the group's key: the target,
-    rounded), ``phi_min``/``phi_max``, ``run_ids``, ``n_runs`` and each eq.-27 coefficient
-    with its error (None where its fit failed)."""
+    rounded), ``phi_min``/``phi_max``, ``run_ids`` (its runs, then those whose steady state
+    one of them stands for: ``aliases``, :func:`comparisons.duplicates.aliases`), ``n_runs``
+    and each eq.-27 coefficient with its error (None where its fit failed)."""
+    aliases = aliases or {}
     def value(fit, name: str, err: bool = False) -> float | None:
         return (fit.errors if err else fit.params)[name] if isinstance(fit, FitResult) \
             else None
 
     return [{"phi": row["phi_measured"], "phi_target": row["phi"], "phi_min": row["phi_min"],
-             "phi_max": row["phi_max"], "run_ids": list(row["run_ids"]),
+             "phi_max": row["phi_max"],
+             "run_ids": list(row["run_ids"]) + [a for r in row["run_ids"]
+                                                for part in str(r).split("+")
+                                                for a in aliases.get(part, [])],
              "n_runs": row["n_runs"],
              **{k: value(row[fit], k) for fit, k in _EQ27},
              **{f"{k}_err": value(row[fit], k, True) for fit, k in _EQ27},

@@ -99,6 +99,10 @@ class SceneKind:
     format_summary: Callable[[Any], list[str]] = lambda summary: []
     #: ``workbench cg JOB``: ``cg_source(job) -> workbench.cg.tool.Source`` (None: refused)
     cg_source: Callable[[Any], Any] | None = None
+    #: dotted scene keys that change only what a run does after its steady window (simple
+    #: shear: the cessation): runs whose scenes differ only in these have one steady state
+    #: (:func:`workbench.pipeline.steady.steady_group`)
+    after_steady: tuple[str, ...] = ()
 
     def template(self, engine: str) -> Template:
         """The kind's template for ``engine``; a :class:`KeyError` naming the engines it has

@@ -3,8 +3,12 @@
 Each scene kind names the tables it contributes (``SceneKind.tables``: ``results``,
 ``cessation`` and ``transients`` for simple shear, ``tapping`` for tapping; their columns are
 documented with the kind and in :mod:`comparisons.columns`); the rows of every finished job
-are concatenated per table. Beside them, ``replicas.csv``: per group of runs that differ only
-in their seed, the mean, spread and error of each observable (:func:`replica_table`).
+are concatenated per table. The ``results`` rows get ``steady_group``
+(:func:`workbench.pipeline.steady.steady_group`): runs whose scenes differ only in what
+happens after the steady window (a cessation run and the grid run of the same scene) share
+it, and the fits take their one steady state once (:mod:`comparisons.duplicates`). Beside
+them, ``replicas.csv``: per group of runs that differ only in their seed, the mean, spread
+and error of each observable (:func:`replica_table`).
 """
 
 from __future__ import annotations
@@ -20,6 +24,8 @@ from workbench.core.atomic import atomic_csv, atomic_path
 from workbench.jobs import JobError, read_job
 from workbench.kinds import get_kind
 from workbench.stats import replica_mean
+
+from .steady import steady_group
 
 log = logging.getLogger("workbench.pipeline")
 
@@ -80,6 +86,8 @@ def gather(job_dirs: list[Path]) -> tuple[dict[str, pd.DataFrame], dict[str, Any
             continue
         for spec in get_kind(job.kind).tables:
             rows = spec.rows(job)
+            if rows is not None and len(rows) and spec.name == "results":
+                rows = rows.assign(steady_group=steady_group(job.scene))
             if rows is not None and len(rows):
                 parts.setdefault(spec.name, []).append(rows)
                 checks.setdefault(spec.name, spec)

@@ -21,7 +21,13 @@ Keys are the dotted keys of ``workbench run --set``. A study expands to the Cart
 of its grid, times each of its cases (or one empty case), times its seeds. Every expanded
 scene is validated before anything runs; all problems are reported at once, each naming the
 study, the case and the key. A job (one scene) that a fitted and a held-out study both
-expand is refused: it would be fitted or held out by whichever came first.
+expand is refused: it would be fitted or held out by whichever came first. So is a held-out
+job whose steady state is a fitted job's (scenes equal but for what happens after the steady
+window, :mod:`workbench.pipeline.steady`: a held-out cessation run at a fitted grid point):
+its steady numbers would be predicted from a fit of themselves, and only its cessation part
+would be a test. A cessation case beside a grid (``cases = [{}, {"protocol.cessation" =
+true}]``) adds only its cessation to the fit: the fits take the shared steady state once
+(:mod:`comparisons.duplicates`).
 
 >>> sw = sweep_from_mapping({"base": "ci-shear", "grid": {"protocol.shear_rate": [25, 50]},
 ...                          "seeds": [1, 2]})
@@ -272,30 +278,52 @@ def sweep_from_mapping(raw: dict[str, Any], source: str = "sweep",
 
 def held_out_conflicts(cases: list[Case]) -> list[Problem]:
     """One problem per job (one scene: the same scene is the same job) that a fitted and a
-    held-out study both expand, naming the studies and the cases.
+    held-out study both expand, naming the studies and the cases; and one per group of
+    held-out jobs whose steady state is a fitted job's (the same
+    :func:`workbench.pipeline.steady.steady_group`, another scene).
 
     >>> sw = sweep_from_mapping({"base": "ci-shear", "label": "fit"})
     >>> again = Case("held", {}, sw.cases[0].scene, held_out=True)
     >>> print(held_out_conflicts(sw.cases + [again])[0])  # doctest: +ELLIPSIS
     study.held_out: the job of scene ci-shear is in the fitted study 'fit' (fit) and in the ...
     """
-    by_scene: dict[str, list[Case]] = {}
-    for case in cases:
-        by_scene.setdefault(case.scene.digest(), []).append(case)
+    from workbench.kinds import get_kind
+
+    from .steady import steady_group
+
     problems = []
-    for same in by_scene.values():
+    for same in _grouped(cases, lambda c: c.scene.digest()):
+        fitted, held = [c for c in same if not c.held_out], [c for c in same if c.held_out]
+        if fitted and held:
+            problems.append(Problem("study.held_out", MISSING, (
+                f"the job of scene {same[0].scene.name} is in the fitted {_named(fitted)} and "
+                f"in the held-out {_named(held)}: a job is fitted or held out, not both (drop "
+                "it from one of them)")))
+    for same in _grouped(cases, lambda c: steady_group(c.scene.data)):
         fitted = [c for c in same if not c.held_out]
-        held = [c for c in same if c.held_out]
-        if not fitted or not held:
+        jobs = {c.scene.digest() for c in fitted}
+        held = [c for c in same if c.held_out and c.scene.digest() not in jobs]  # above
+        if not (fitted and held):
             continue
-
-        def named(group: list[Case]) -> str:
-            studies = ", ".join(f"'{s}'" for s in dict.fromkeys(c.study for c in group))
-            return (f"stud{'ies' if ',' in studies else 'y'} {studies} "
-                    f"({'; '.join(c.label() for c in group)})")
-
+        keys = [k for k in get_kind(held[0].scene.kind).after_steady
+                if held[0].scene.get(k) != fitted[0].scene.get(k)]
         problems.append(Problem("study.held_out", MISSING, (
-            f"the job of scene {same[0].scene.name} is in the fitted {named(fitted)} and in "
-            f"the held-out {named(held)}: a job is fitted or held out, not both (drop it from "
-            "one of them)")))
+            f"the held-out {_named(held)} has the steady state of the fitted "
+            f"{_named(fitted)}: the scenes differ only in {', '.join(keys)}, which change "
+            "what a run does after its steady window, so its steady numbers would be "
+            "predicted from a fit of themselves (only its cessation would be a test); hold "
+            "out both, or give the held-out one another rate, phi or seed")))
     return problems
+
+
+def _grouped(cases: list[Case], key) -> list[list[Case]]:
+    by_key: dict[str, list[Case]] = {}
+    for case in cases:
+        by_key.setdefault(key(case), []).append(case)
+    return list(by_key.values())
+
+
+def _named(group: list[Case]) -> str:
+    studies = ", ".join(f"'{s}'" for s in dict.fromkeys(c.study for c in group))
+    return (f"stud{'ies' if ',' in studies else 'y'} {studies} "
+            f"({'; '.join(c.label() for c in group)})")

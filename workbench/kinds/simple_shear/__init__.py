@@ -45,4 +45,5 @@ KIND = SceneKind(
     report=(sections.RHEOLOGY, sections.COOLING, sections.TRANSIENTS),
     presets=resources.files(__name__) / "presets",
     progress=Progress("step"), format_summary=display.format_summary,
-    cg_source=tables.cg_source)
+    cg_source=tables.cg_source,
+    after_steady=("protocol.cessation", "protocol.cessation_time", "protocol.cessation_frames"))
