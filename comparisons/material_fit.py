@@ -9,7 +9,9 @@ What fixes what (SI units; ``rho = phi rho_p`` in kg/m^3; ``v_s = |v*_ij|``):
 
 * ``rho_cp``, ``rho_lp`` from tapping (GSH compaction fit: ``phi_cp``, ``phi_bar``), with
   the rest pressure ``P / B0`` fixed by assuming ``B0`` = the grains' Young's modulus; in a
-  sweep of several flows the tapping (no geometry) is fitted once and serves every flow;
+  sweep of several flows the tapping (no geometry) is fitted once and serves every flow; each
+  determined only where its error is within half the window ``rho_cp - rho_lp`` and its
+  2-sigma interval physical (:func:`comparisons.material_params.resolved_density`);
 * ``B0`` from ``B(rho)`` of the start-up transients (eq. 3b-6 fit) divided by
   :func:`gsh_model.material.B_shape` at each run's density (needs ``rho_lp``, ``rho_cp``),
   every transient at whatever density (``B`` has no gauge); the shape's error, common to
