@@ -43,6 +43,7 @@ from .claims_stats import (
     z_chi2,
 )
 from .columns import replica_means
+from .duplicates import steady_duplicates
 from .predict_eval import PREDICTED, Prediction
 from .predict_unscored import NO_DEM_ERROR
 
@@ -111,7 +112,8 @@ def _check_c_T(fm: Any) -> tuple[str, Chi2] | None:
     if not all(k in v and e.get(k) for k in ("eta1", "R_T")) or not fm.rho_p:
         return None
     m = re.search(r"at phi ([0-9.eE+-]+)", str(row.get("observable", "")))
-    phi = float(m.group(1)) if m else (fm.rho_ref / fm.rho_p if fm.rho_ref else None)
+    phi = (float(row["phi"]) if isinstance(row.get("phi"), (int, float)) else  # measured
+           float(m.group(1)) if m else (fm.rho_ref / fm.rho_p if fm.rho_ref else None))
     if phi is None:
         return None
     pred = v["eta1"] / (3.0 * v["R_T"] * phi * fm.rho_p)
@@ -319,10 +321,11 @@ def compaction(summary: dict | None) -> dict[str, str]:
 def verdicts(summary: dict | None, train: pd.DataFrame | None, preds: list[Prediction],
              held_table: pd.DataFrame | None, fm: Any = None) -> list[dict[str, str]]:
     """Every claim (module docstring); ``train`` (the fitted runs) enters the refits as the
-    fit did, seeded replicas averaged (:func:`comparisons.columns.replica_means`)."""
+    fit did: a steady window once (:func:`comparisons.duplicates.steady_duplicates`), seeded
+    replicas averaged (:func:`comparisons.columns.replica_means`)."""
     held, left_out = _held_steady(preds, held_table)
-    if train is not None and len(train):
-        train = replica_means(train)[0]
+    if train is not None and len(train):  # a steady window enters once, as in the fits
+        train = replica_means(steady_duplicates(train)[0])[0]
     return [tk_tg2(summary, preds, fm), mu_ihat_vs_mu_i(summary, train, held, left_out),
             density_independent(summary), eq27(train, held, left_out),
             approach_3b6(summary, fm, preds), haff(summary, preds), compaction(summary)]

@@ -77,7 +77,7 @@ def b0_row(tr: list[dict], lp: Parameter, cp: Parameter, dens: float | None) -> 
     inside = [t for t in tr if bar < t["phi"] * dens < cp.value]
     outside = [t["phi"] for t in tr if not bar < t["phi"] * dens < cp.value]
     window = (f"rho_bar < rho < rho_cp of the tapping fit (phi {bar / dens:.4g} to "
-              f"{cp.value / dens:.4g}), where B(rho) = B0 B_shape is not real (a negative "
+              f"{cp.value / dens:.4g}), outside which B(rho) = B0 B_shape is not real (a negative "
               f"base to the power {EXP_B:g})")
     if not inside:
         return Parameter("B0", NOT_DETERMINED, "Pa", note=(
