@@ -24,6 +24,7 @@ import json
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import pandas as pd
 
 from workbench.core.atomic import atomic_csv, atomic_write
@@ -62,6 +63,19 @@ def _value(r: Any, name: str, err: bool = False) -> float | None:
     if not isinstance(r, FitResult):
         return None
     return (r.errors if err else r.params)[name]
+
+
+def _covariance(r: Any) -> dict[str, Any] | None:
+    """The covariance of a fit's fitted parameters (``names``: the first of its ``params``,
+    in the covariance's order; ``matrix``), for what derives several quantities from one fit
+    (the predictive errors of :mod:`comparisons.fitted_inputs`: the 3b-6 fit's ``B``,
+    ``Delta_c`` and ``lambda f`` are nearly +-1 correlated)."""
+    if not isinstance(r, FitResult) or r.covariance is None:
+        return None
+    cov = np.asarray(r.covariance, dtype=float)
+    if cov.ndim != 2 or not np.all(np.isfinite(cov)):
+        return None
+    return {"names": list(r.params)[:len(cov)], "matrix": cov.tolist()}
 
 
 def _preferred(gsh: Any, mu_i: Any) -> str | None:
@@ -205,6 +219,7 @@ def _transients(tr: pd.DataFrame, df: pd.DataFrame | None, out: Path, reports: d
         {"run_id": r["run_id"], "phi": r["phi"], "strain_source": r["strain_source"],
          **{k: _value(r["fit"], k) for k in keys},
          **{f"{k}_err": _value(r["fit"], k, True) for k in keys},
+         "covariance": _covariance(r["fit"]),
          "B_over_E": r["fit"].report["B_over_E"] if isinstance(r["fit"], FitResult) else None,
          "B_over_A": r["fit"].report["B_over_A"] if isinstance(r["fit"], FitResult) else None,
          # the residuals against the fit's noise model (transients.goodness_of_fit): F per
