@@ -43,6 +43,7 @@ from typing import Any
 
 from gsh_model.material import Material, MaterialError, rho_bar_of, rho_lp_of
 
+from .fitted_toml import parameter_tables, read_values
 from .material_fit import ASSUMED, DETERMINED, NEEDS
 
 #: the coefficients a full Material needs (``alpha1`` is written as ``Delta_c``)
@@ -93,7 +94,8 @@ class FittedMaterial:
     def from_toml(cls, path: str | Path, rho_p: float | None = None) -> FittedMaterial:
         """A ``material.toml`` written by ``workbench fit --material``
         (:func:`comparisons.material_fit.write_material`); ``rho_p`` (kg/m^3) from the
-        ``results.csv`` beside it unless given. Raises :class:`FittedMaterialError`."""
+        ``results.csv`` beside it unless given. Raises :class:`FittedMaterialError`, one line
+        naming the key and its range (:mod:`comparisons.fitted_toml`)."""
         path = Path(path)
         if not path.is_file():
             raise FittedMaterialError(f"{path}: no such material file")
@@ -104,26 +106,20 @@ class FittedMaterial:
         table = data.get("material")
         if not isinstance(table, dict):
             raise FittedMaterialError(f"{path}: no [material] table: not a material file")
-        params = data.get("parameters") if isinstance(data.get("parameters"), dict) else {}
         unknown = sorted(set(table) - set(Material.__dataclass_fields__))
         if unknown:
             raise FittedMaterialError(f"{path}: unknown material key(s) {unknown}")
-        def number(where: str, v: Any) -> float:
-            if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
-                raise FittedMaterialError(f"{path}: {where} = {v!r} must be a finite number")
-            return float(v)
-
-        values = {k: number(f"[material] {k}", v) for k, v in table.items()
-                  if k in COEFFICIENTS}
-        if not values:
-            raise FittedMaterialError(f"{path}: [material] holds no coefficient: nothing to "
-                                      "predict from")
+        try:
+            values = read_values(table, COEFFICIENTS)
+            params = parameter_tables(data)
+        except ValueError as exc:
+            raise FittedMaterialError(f"{path}: {exc}") from None
         errors, status, needs = {}, {}, {}
         for name in COEFFICIENTS:
-            p = params.get(name) if isinstance(params.get(name), dict) else {}
+            p = params.get(name, {})
             status[name] = p.get("status", DETERMINED if name in values else "not determined")
             if name in values and p.get("error") is not None:
-                errors[name] = number(f"[parameters.{name}] error", p["error"])
+                errors[name] = float(p["error"])
             if name not in values:
                 needs[name] = p.get("needs") or NEEDS.get(name) or _NEEDS_MORE.get(name, "")
         rho_ref = _rho_ref(params)
@@ -131,8 +127,7 @@ class FittedMaterial:
             from .material_fit import rho_p_of
 
             rho_p = rho_p_of(path.parent)
-        b_ref = params.get("b_ref", {}).get("value") if isinstance(params.get("b_ref"),
-                                                                    dict) else None
+        b_ref = params.get("b_ref", {}).get("value")
         out = cls(values, errors, status, needs, rho_p, rho_ref, str(path), params)
         if b_ref is not None:
             out.table["b_ref_value"] = float(b_ref)

@@ -257,6 +257,14 @@ def test_verdicts_name_numbers_and_missing_runs(fitted):
     (["predict", "{tmp}/runs", "--material", "{tmp}/word.toml"],
      "[material] lam = 'abc' must be a finite number"),
     (["predict", "{tmp}/runs", "--material", "{tmp}/empty.toml"], "holds no coefficient"),
+    # each was accepted (R_T's error taken as exact; the flat key ignored) or refused naming
+    # rho_lp ("rho_lp = 1450 must be below rho_cp = -5")
+    (["predict", "{tmp}/runs", "--material", "{tmp}/neg_err.toml"],
+     "[parameters.R_T] error = -1.0 must be a finite number >= 0 (0: exact)"),
+    (["predict", "{tmp}/runs", "--material", "{tmp}/flat.toml"],
+     "[parameters] R_T = 3 must be a table ([parameters.R_T] with status, value, error)"),
+    (["predict", "{tmp}/runs", "--material", "{tmp}/neg_cp.toml"],
+     "[material] rho_cp = -5.0 must be > 0 (kg/m^3)"),
 ])
 def test_bad_input_is_one_line_exit_2(tmp_path, capsys, args, needle):
     from workbench.examples import example_shear_job
@@ -266,6 +274,10 @@ def test_bad_input_is_one_line_exit_2(tmp_path, capsys, args, needle):
     (tmp_path / "junk.toml").write_text("not = [toml\n")
     (tmp_path / "word.toml").write_text('[material]\nlam = "abc"\n')
     (tmp_path / "empty.toml").write_text("[material]\n")
+    (tmp_path / "neg_err.toml").write_text('[material]\nR_T = 1.0\n[parameters.R_T]\nstatus = '
+                                           '"determined"\nvalue = 1.0\nerror = -1.0\n')
+    (tmp_path / "flat.toml").write_text("[material]\nR_T = 1.0\n[parameters]\nR_T = 3\n")
+    (tmp_path / "neg_cp.toml").write_text("[material]\nrho_lp = 1450.0\nrho_cp = -5.0\n")
     (tmp_path / "good.toml").write_text(Material.default().to_toml())
     rc = main([a.format(tmp=tmp_path) for a in args])
     err = capsys.readouterr().err.strip()
