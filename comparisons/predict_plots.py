@@ -4,8 +4,9 @@ One panel per series quantity compared (start-up ``P``, ``sigma_s``, ``mu_s`` al
 strain; cessation ``T_k(t)``): the DEM with a band of one standard error, GSH with its own.
 Then, when the run also has scalar quantities (its steady window: ``P``, ``mu_s``, ``T_k``,
 ``phi``), one panel of them as value / DEM value (DEM at 1 with its relative error, GSH
-beside it; a cross at 1 where GSH did not predict it). A run with scalars only has that
-panel alone.
+beside it). Where GSH does not predict a quantity the panel says "not predicted" upright in
+a lane at its foot, placed in axes coordinates (it was a cross at 1, which read as perfect
+agreement). A run with scalars only has that panel alone.
 
 A series panel's y range holds what is drawn (the curves and their bands) within a window
 around the bulk of the curves (the GSH curve whole, the DEM values from their 5th to their
@@ -32,6 +33,9 @@ OFFSET = 0.2
 #: the padding of its y range (a fraction of the range)
 PERCENTILES, PAD = (5.0, 95.0), 0.05
 COMPARED = (PREDICTED, NO_DEM_ERROR)
+#: the text of a quantity GSH does not predict in the scalar panel, and the height (a fraction
+#: of the axes) of the lane it stands in
+NOT_DRAWN, LANE = "not predicted", 0.03
 XLABELS = {"t_s": "t (s)", "eps_s": "$\\epsilon_s = v_s t$"}
 
 
@@ -117,8 +121,9 @@ def _scalar_panel(ax, scalars: list[Prediction], title: str) -> None:
             ax.errorbar([i + OFFSET], [float(p.gsh[0]) / d],
                         yerr=[float(p.gsh_err[0]) / abs(d)], fmt="s", mfc="none",
                         color="C1", capsize=3, label=once("GSH"))
-        else:
-            ax.plot([i + OFFSET], [1.0], "x", color="0.5", label=once("GSH: not predicted"))
+        else:  # no value: text in the lane at the panel's foot, not a point on the axis
+            ax.text(i + OFFSET, LANE, NOT_DRAWN, transform=ax.get_xaxis_transform(),
+                    rotation=90, ha="center", va="bottom", fontsize=6, color="0.4")
     ax.set_xticks(range(len(scalars)), [p.quantity for p in scalars])
     ax.set_xlim(-0.5, len(scalars) - 0.5 + OFFSET)
     ax.set_ylabel("value / DEM value")

@@ -93,3 +93,24 @@ def test_every_run_plot_shows_its_scalars_clips_the_start_up_and_keeps_its_text_
             assert np.max(mu.gsh) <= hi < 1.5 * np.max(mu.gsh) and lo <= np.min(mu.gsh)
         pyplot().close(fig)
     assert plot_run("s", runs["s"], tmp_path / "s.png").stat().st_size > 0
+
+
+def test_a_quantity_gsh_does_not_predict_is_no_point_on_the_value_axis():
+    """The steady run's T_k is not predicted: the scalar panel draws nothing at its place on
+    the value / DEM axis (a grey cross at 1 read as perfect agreement) but says "not
+    predicted" in the lane at the panel's foot, in axes coordinates; the layout stays clean."""
+    from comparisons.plotstyle import layout_problems, pyplot
+    from comparisons.predict_plots import OFFSET, run_figure
+
+    fig = run_figure("s", _steady("s"))
+    ax = fig.axes[-1]
+    xs = np.concatenate([np.atleast_1d(line.get_xdata()) for line in ax.get_lines()])
+    assert np.any(np.isclose(xs, 1 + OFFSET))         # the GSH of mu_s is drawn
+    assert not np.any(np.isclose(xs, 2 + OFFSET))     # nothing as GSH's T_k
+    (text,) = [t for t in ax.texts if t.get_text() == "not predicted"]
+    assert text.get_position()[0] == 2 + OFFSET
+    assert text.get_transform() == ax.get_xaxis_transform()   # y in axes coordinates
+    assert "not predicted" not in [t.get_text() for t in ax.get_legend().get_texts()]
+    assert layout_problems(fig) == []
+    pyplot().close(fig)
+
