@@ -62,6 +62,8 @@ SENSITIVITY = 0.1
 #: controls it, however little it moves in absolute terms
 ELASTICITY = 0.05
 PREDICTED, NOT_PREDICTED = "predicted", "not predicted"
+#: ``values_at`` of a series' row: its GSH/DEM values and z are those of its last point
+LAST_POINT = "last point"
 #: the two ways to a predictive error (module docstring)
 LINEAR, MONTE_CARLO = "linearised", "monte carlo"
 #: samples of the determined coefficients per Monte-Carlo error: the relative error of a
@@ -144,7 +146,10 @@ class Prediction:
         return self.x is not None
 
     def row(self) -> dict[str, Any]:
-        """A flat table row (a series: its first and last GSH/DEM values, rms and max |z|)."""
+        """A flat table row. A series: ``n_points``, the abscissa's name ``x_name``, its last
+        point's GSH/DEM values and z with that point's abscissa ``x`` and ``values_at = "last
+        point"``, and the rms and max |z| over every point (the points themselves:
+        ``series.csv``)."""
         out: dict[str, Any] = {"run_id": self.run_id, "protocol": self.protocol,
                                "quantity": self.quantity, "units": self.units,
                                "convention": self.convention, "status": self.status,
@@ -153,8 +158,9 @@ class Prediction:
             out["error_method"] = self.error_method
         z = self.z
         if self.is_series:
-            out.update(n_points=len(self.x), x=self.x_name)
+            out.update(n_points=len(self.x), x_name=self.x_name)
             if z is not None:
+                out.update(x=float(self.x[-1]), values_at=LAST_POINT)
                 out.update(gsh=float(self.gsh[-1]), gsh_err=float(self.gsh_err[-1]),
                            dem=float(self.dem[-1]), dem_err=float(self.dem_err[-1]),
                            z=float(z[-1]), z_rms=float(np.sqrt(np.mean(z**2))),

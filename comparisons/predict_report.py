@@ -1,11 +1,18 @@
 """Write the predictions of held-out runs: ``predictions.csv``/``.md`` (one row per run and
-quantity: GSH value and predictive error, DEM value and error, z; a series gives its last
-point, the rms and the largest |z|; or *not predicted* and why; or *no DEM error*: the GSH
-and DEM values without a z, :mod:`comparisons.predict_unscored`), ``series.csv`` (every
-point of every series), ``verdicts.md`` (one line per claim), ``predict.json`` and one plot
-per run (``plots/<run>.png``, :mod:`comparisons.predict_plots`: each series, DEM with its
-error band and GSH with its own, and the scalar quantities as value / DEM value). All files
-are written atomically.
+quantity: GSH value and predictive error, DEM value and error, z; or *not predicted* and why;
+or *no DEM error*: the GSH and DEM values without a z, :mod:`comparisons.predict_unscored`),
+``series.csv`` (every point of every series), ``verdicts.md`` (one line per claim),
+``predict.json`` and one plot per run (``plots/<run>.png``, :mod:`comparisons.predict_plots`:
+each series, DEM with its error band and GSH with its own, and the scalar quantities as
+value / DEM value). All files are written atomically.
+
+A series (start-up along ``eps_s``, cessation along ``t_s``) has one row per quantity in
+``predictions.csv``: ``gsh``, ``gsh_err``, ``dem``, ``dem_err`` and ``z`` are those of its
+*last point* (``values_at = "last point"``, at the abscissa ``x``, whose name and units
+``x_name`` gives: ``eps_s`` the bulk strain, ``t_s`` s since the walls stopped), ``z_rms``
+and ``z_max`` summarise every one of its ``n_points``; ``series.csv`` holds the points. A
+scalar row leaves ``x_name``, ``x`` and ``values_at`` empty. ``predictions.md`` shows the
+same with the column ``at`` ("last of 120: eps_s = 6.1" for a series).
 """
 
 from __future__ import annotations
@@ -20,7 +27,7 @@ import pandas as pd
 
 from workbench.core.atomic import atomic_csv, atomic_write
 
-from .predict_eval import PREDICTED, Prediction
+from .predict_eval import LAST_POINT, PREDICTED, Prediction
 from .predict_plots import plot_run
 from .predict_unscored import NO_DEM_ERROR
 
@@ -31,9 +38,10 @@ COMPARED = (PREDICTED, NO_DEM_ERROR)
 #: :func:`comparisons.predict_eval.evaluate`); ``material``: the file that predicted the row
 #: (tapping beside a fit of several flows: the fit's ``fits.json``, whose compaction was
 #: fitted once for all flows)
+#: (``x_name``, ``x``, ``values_at``: a series' last point, module docstring)
 COLUMNS = ["run_id", "protocol", "in_fit", "quantity", "units", "convention", "status", "gsh",
-           "gsh_err", "dem", "dem_err", "z", "x", "n_points", "z_rms", "z_max", "reason",
-           "material", "error_method"]
+           "gsh_err", "dem", "dem_err", "z", "values_at", "x_name", "x", "n_points", "z_rms",
+           "z_max", "reason", "material", "error_method"]
 
 
 def prediction_table(preds: list[Prediction]) -> pd.DataFrame:
@@ -80,10 +88,13 @@ def md_cell(text: str) -> str:
 def markdown(df: pd.DataFrame) -> str:
     """The predictions table in Markdown (every cell whole, :func:`md_cell`)."""
     cols = ["run_id", "protocol", "in_fit", "quantity", "units", "status", "gsh", "gsh_err",
-            "dem", "dem_err", "z", "z_rms", "reason"]
+            "dem", "dem_err", "z", "at", "z_rms", "reason"]
     lines = ["| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
     for _, r in df.iterrows():
-        lines.append("| " + " | ".join(md_cell(_cell(r[c])) for c in cols) + " |")
+        cells = {c: _cell(r[c]) for c in cols if c != "at"}
+        cells["at"] = (f"last of {int(r['n_points'])}: {r['x_name']} = {_cell(r['x'])}"
+                       if r.get("values_at") == LAST_POINT else "")
+        lines.append("| " + " | ".join(md_cell(cells[c]) for c in cols) + " |")
     return "\n".join(lines) + "\n"
 
 

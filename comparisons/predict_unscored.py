@@ -22,7 +22,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from .predict_eval import PREDICTED, Observed, Prediction
+from .predict_eval import LAST_POINT, PREDICTED, Observed, Prediction
 
 NO_DEM_ERROR = "no DEM error"
 #: the results columns whose errors the held-out verdicts weigh by (comparisons.claims)
@@ -57,6 +57,8 @@ class Unscored(Prediction):
         i = -1 if self.is_series else 0
         out.update(gsh=float(self.gsh[i]), gsh_err=float(self.gsh_err[i]),
                    dem=float(self.dem[i]), dem_err=float(self.dem_err[i]))
+        if self.is_series:
+            out.update(x=float(self.x[i]), values_at=LAST_POINT)
         return out
 
 

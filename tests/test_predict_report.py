@@ -7,6 +7,7 @@ from __future__ import annotations
 import re
 
 import numpy as np
+import pytest
 
 from comparisons.predict_eval import NOT_PREDICTED, PREDICTED, Prediction
 from comparisons.predict_report import markdown, prediction_table
@@ -114,3 +115,30 @@ def test_a_quantity_gsh_does_not_predict_is_no_point_on_the_value_axis():
     assert layout_problems(fig) == []
     pyplot().close(fig)
 
+
+def test_a_series_row_says_its_values_are_the_last_point_and_where(tmp_path):
+    """A start-up series' row: gsh/dem/z of its last point, values_at 'last point', the
+    abscissa's name in x_name and the last point's abscissa in x (x held the name); a scalar
+    row leaves them empty; predictions.md says 'last of n: eps_s = ...'."""
+    from comparisons.predict_report import write_predictions
+
+    rng = np.random.default_rng(4)
+    preds = _startup("tr", rng) + _steady("s")
+    table = prediction_table(preds)
+    series = table[(table["run_id"] == "tr") & (table["quantity"] == "mu_s")].iloc[0]
+    p = preds[2]
+    assert series["values_at"] == "last point" and series["x_name"] == "eps_s"
+    assert series["x"] == p.x[-1] and series["gsh"] == p.gsh[-1] and series["dem"] == p.dem[-1]
+    assert series["z"] == p.z[-1] and series["z_rms"] == np.sqrt(np.mean(p.z**2))
+    scalar = table[(table["run_id"] == "s") & (table["quantity"] == "P")].iloc[0]
+    assert all(not isinstance(scalar[c], str) and np.isnan(scalar[c])
+               for c in ("values_at", "x_name", "x"))
+    unscored = table[(table["run_id"] == "s") & (table["quantity"] == "mu_s")].iloc[0]
+    assert unscored["status"] == NO_DEM_ERROR and np.isnan(unscored["x"])
+    write_predictions(preds, [], tmp_path, plots=False)
+    md = (tmp_path / "predictions.md").read_text()
+    assert f"| last of 120: eps_s = {p.x[-1]:.4g} |" in md, md
+    import pandas as pd
+
+    rows = pd.read_csv(tmp_path / "predictions.csv")
+    assert rows.loc[rows["quantity"] == "sigma_s", "x"].iloc[0] == pytest.approx(p.x[-1])
