@@ -16,7 +16,8 @@ integrated or evaluated by ``gsh_model``). :func:`evaluate` calls it
   table gives them); or (``errors=MONTE_CARLO``) once per sample of the determined
   coefficients drawn from their normal errors (:data:`MC_SAMPLES` of them, a generator seeded
   with :data:`MC_SEED`; a draw that breaks the Material's own checks is rejected and
-  replaced, one the model cannot evaluate counts as failed, both counted in the row):
+  replaced, one the model cannot evaluate counts as failed and is replaced too, both counted
+  in the row; only evaluated draws are samples):
   ``sigma_GSH`` is the samples' standard deviation. The linearised error understates the
   spread of a prediction that is not linear in the coefficients over their errors: where a
   fitted value lands near an extremum (``mu1`` of ``u_c / Delta_c`` near the convexity
@@ -73,9 +74,10 @@ MC_SAMPLES = 64
 #: random numbers: the predictions of several runs share them, so their joint covariance is
 #: the samples' covariance)
 MC_SEED = 2017
-#: the least fraction of :data:`MC_SAMPLES` that must be usable (accepted by the Material's
-#: checks and evaluable by the model) for a Monte-Carlo error; below it the linearised error
-#: is used and the row says why
+#: the least fraction of :data:`MC_SAMPLES` that must be evaluated for a Monte-Carlo error,
+#: and of the valid materials drawn that the model must evaluate (failed draws are replaced,
+#: but a model failing on more than a quarter would leave a truncated spread); below either
+#: the linearised error is used and the row says why
 MC_MIN_USABLE = 0.75
 #: draws per wanted sample at most: a draw the Material's checks reject (e.g. ``rho_lp`` above
 #: ``rho_cp`` where ``rho_lp`` is barely determined) is replaced by the next one, sampling the
@@ -229,18 +231,23 @@ def _monte_carlo(fm: FittedMaterial, rhos: list[float], model: Model,
                  base: dict[str, np.ndarray], quantities: list[str], n_samples: int,
                  seed: int) -> Errors | str:
     """Variance (the samples' variance) and deviations per quantity from ``n_samples``
-    accepted draws of the determined coefficients from their independent normal errors
-    (rejection sampling: a draw that breaks the Material's own checks is rejected and the
-    next one taken, at most :data:`MC_MAX_DRAWS` times ``n_samples`` draws); the reason why
-    not where fewer than :data:`MC_MIN_USABLE` of ``n_samples`` are usable."""
+    evaluated draws of the determined coefficients from their independent normal errors. A
+    draw that breaks the Material's own checks is rejected and the next one taken (sampling
+    the normal errors truncated to valid materials); one the model cannot evaluate counts as
+    failed and is replaced too; neither counts as a sample. At most :data:`MC_MAX_DRAWS`
+    times ``n_samples`` draws. The reason why not where fewer than :data:`MC_MIN_USABLE` of
+    ``n_samples`` were evaluated, or where more than ``1 - MC_MIN_USABLE`` of the valid
+    materials could not be evaluated (the spread would be that of the part of the
+    coefficients' range the model leaves out)."""
     names = fm.determined
     draws = np.random.default_rng(seed).standard_normal((MC_MAX_DRAWS * n_samples,
                                                          len(names)))
     samples: dict[str, list[np.ndarray]] = {q: [] for q in quantities}
-    labels, accepted, rejected, failed = [], 0, 0, 0
+    labels, used, rejected, failed = [], 0, 0, 0
     for k, row in enumerate(draws):
-        if accepted == n_samples:
+        if len(labels) == n_samples:
             break
+        used += 1
         vals = dict(fm.values)
         for name, u in zip(names, row, strict=True):
             vals[name] = vals[name] + u * fm.errors[name]
@@ -249,7 +256,6 @@ def _monte_carlo(fm: FittedMaterial, rhos: list[float], model: Model,
         except MaterialError:
             rejected += 1
             continue
-        accepted += 1
         out = _safe(model, lambda material=material: material)
         if isinstance(out, str) or not all(np.all(np.isfinite(out[q])) and
                                            out[q].shape == base[q].shape for q in quantities):
@@ -258,10 +264,10 @@ def _monte_carlo(fm: FittedMaterial, rhos: list[float], model: Model,
         labels.append(f"mc{k}")
         for q in quantities:
             samples[q].append(out[q])
-    counts = (f"{accepted} samples of {len(names)} coefficient(s) (seed {seed}; "
-              f"{rejected} draws rejected by the Material's checks), {failed} of them not "
-              "evaluable")
-    if len(labels) < max(MC_MIN_USABLE * n_samples, 2):
+    n = len(labels)
+    counts = (f"{n} evaluated samples of {len(names)} coefficient(s) (seed {seed}; {used} "
+              f"draws: {rejected} rejected by the material's checks, {failed} not evaluable)")
+    if n < max(MC_MIN_USABLE * n_samples, 2) or failed > (1 - MC_MIN_USABLE) * (n + failed):
         return f"{MONTE_CARLO} not usable: {counts}"
     var, dev = {}, {}
     for q in quantities:
@@ -269,7 +275,7 @@ def _monte_carlo(fm: FittedMaterial, rhos: list[float], model: Model,
         d = (a - a.mean(axis=0)) / np.sqrt(len(a) - 1)
         var[q] = np.sum(d**2, axis=0)
         dev[q] = dict(zip(labels, d, strict=True))
-    return var, dev, f"{MONTE_CARLO}: sample sd of {len(labels)} of {counts}"
+    return var, dev, f"{MONTE_CARLO}: sample sd of {counts}"
 
 
 def evaluate(fm: FittedMaterial, rhos: list[float], model: Model, observed: list[Observed],

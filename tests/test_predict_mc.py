@@ -78,15 +78,16 @@ def test_draws_the_material_rejects_are_replaced_and_counted():
     fm = FittedMaterial.from_values(values, errors, rho_p=RHO_P, rho_ref=RHO)
     obs = [Observed("mu_s", "", "sigma_s/P", np.array([0.4]), np.array([0.01]))]
     p = evaluate(fm, [RHO], steady_model(RHO, 0.1), obs, errors=MONTE_CARLO)[0]
-    draws = np.random.default_rng(MC_SEED).standard_normal((8 * MC_SAMPLES,
-                                                            len(fm.determined)))
-    lam = values["lam"] + draws[:, fm.determined.index("lam")] * errors["lam"]
+    labels = fm.determined
+    draws = np.random.default_rng(MC_SEED).standard_normal((8 * MC_SAMPLES, len(labels)))
+    lam = values["lam"] + draws[:, labels.index("lam")] * errors["lam"]
     n_used = np.nonzero(np.cumsum(lam > 0) == MC_SAMPLES)[0][0] + 1
     rejected = int(np.sum(lam[:n_used] <= 0))
     assert rejected > 5
-    assert p.error_method.startswith(f"{MONTE_CARLO}: sample sd of {MC_SAMPLES} of "
-                                     f"{MC_SAMPLES} samples"), p.error_method
-    assert f"{rejected} draws rejected by the Material's checks" in p.error_method
+    assert p.error_method.startswith(f"{MONTE_CARLO}: sample sd of {MC_SAMPLES} evaluated "
+                                     "samples of 6 coefficient(s)"), p.error_method
+    assert f"{n_used} draws: {rejected} rejected by the material's checks, 0 not " \
+        "evaluable" in p.error_method, p.error_method
     assert len(p.gsh_dev) == MC_SAMPLES
     assert p.gsh_err[0] == pytest.approx(math.sqrt(sum(d[0] ** 2 for d in p.gsh_dev.values())))
     assert p.row()["error_method"] == p.error_method
@@ -108,3 +109,40 @@ def test_too_few_evaluable_samples_fall_back_to_the_linearised_error_and_say_so(
     assert p.status == PREDICTED
     assert p.error_method.startswith(LINEAR) and "monte carlo not usable" in p.error_method
     assert p.gsh_err[0] == pytest.approx(errors["lam"], rel=1e-9)   # one-sided: down
+
+
+def test_draws_the_model_cannot_evaluate_are_replaced_and_not_counted_as_samples():
+    """A model that fails on a tenth of the draws (lam above its 1.28-sigma quantile): they
+    are counted as not evaluable and replaced, so MC_SAMPLES evaluated samples make the error
+    (they counted as samples: the sd came from the ~58 evaluated ones while the row said 64);
+    one failing on half the valid materials falls back to the linearised error (test
+    above), and so does one failing on a third, though 64 evaluable draws exist among the
+    512 (the spread would be that of the part the model leaves out)."""
+    values, errors = _material(0.5)
+    fm = FittedMaterial.from_values(values, errors, rho_p=RHO_P, rho_ref=RHO)
+    labels = fm.determined
+    draws = np.random.default_rng(MC_SEED).standard_normal((8 * MC_SAMPLES, len(labels)))
+    u = draws[:, labels.index("lam")]
+
+    def failing(limit):
+        def model(m):
+            if m.lam > values["lam"] + limit * errors["lam"]:
+                raise ValueError("outside")
+            return {"q": np.array([m.lam])}
+        return model
+
+    obs = [Observed("q", "", "", np.array([values["lam"]]), np.array([1.0]))]
+    p = evaluate(fm, [RHO], failing(1.2816), obs, errors=MONTE_CARLO)[0]
+    n_used = np.nonzero(np.cumsum(u <= 1.2816) == MC_SAMPLES)[0][0] + 1
+    failed = int(np.sum(u[:n_used] > 1.2816))
+    assert failed >= 3, failed
+    assert p.error_method.startswith(f"{MONTE_CARLO}: sample sd of {MC_SAMPLES} evaluated"), \
+        p.error_method
+    assert f"{n_used} draws: 0 rejected by the material's checks, {failed} not evaluable" in \
+        p.error_method, p.error_method
+    assert len(p.gsh_dev) == MC_SAMPLES
+    kept = u[:n_used][u[:n_used] <= 1.2816] * errors["lam"]
+    assert p.gsh_err[0] == pytest.approx(np.std(kept, ddof=1), rel=1e-9)
+    third = evaluate(fm, [RHO], failing(0.4307), obs, errors=MONTE_CARLO)[0]   # P(u > .43) = 1/3
+    assert third.error_method.startswith(LINEAR) and "monte carlo not usable: 64 evaluated" \
+        in third.error_method, third.error_method
