@@ -13,7 +13,7 @@ gamma_dot / sqrt(2)`` from its measured bulk rate):
   "pressure"``): the density at which eq. 27 holds the measured P at the measured rate;
 * start-up transient (``transients``): ``P``, ``sigma_s`` and ``sigma_s / P`` along the bulk
   strain ``eps_s = v_s t`` (eq. 3b-6 through gsh_model, :func:`transient_model`) at the
-  run's rate and density, ``Delta_0`` from the run's first measured pressure;
+  run's rate and density, ``Delta_0`` from the run's pressure at the start of shear;
 * cessation (``cessation``): ``T_k(t)`` and ``T_k(t) / T_k(steady)`` after the walls stop,
   integrated from the steady state at the run's rate (``protocols.cessation``);
 * tapping: not predicted (:data:`TAPPING_REASON`).
@@ -118,12 +118,15 @@ def transient_model(rho: float, v_s: float, eps_s: np.ndarray, P0: float):
     ``sigma_s`` (Pa) and ``mu_s`` at the bulk strains ``eps_s`` (``v_s t``). Eq. 3b-6 through
     gsh_model (:func:`comparisons.gsh_laws.stresses_3b6`, the law the transients are fitted
     with) with the material's ``B(rho)``, ``B/A``, ``Delta_c``, ``L = lam f``, ``L1 = lam1 f``
-    and ``u_c = 1/L``; ``Delta_0`` from ``P0 = B Delta_0^1.5`` (the run's first measured
-    pressure, at ``u_s = 0``); plus the rate terms of eq. 27, ``e_p v_s^2`` and
-    ``e_s v_s^2``, with ``T_g = f v_s`` from the start as eq. 3b-6 assumes. (The closed form
-    does not stop where ``u_s / Delta`` leaves the convex region, as
-    :func:`gsh_model.simulate_homogeneous` does; :mod:`comparisons.claims` reports the
-    material's ``u_c / Delta_c`` against the limit ``sqrt(2 B/A)``.)
+    and ``u_c = 1/L``; ``Delta_0`` from ``P0 = B Delta_0^1.5`` (the run's pressure at the
+    start of shear, ``u_s = 0``: :func:`predict_transient` takes its last snapshot at ``eps_s
+    <= 0``, else its first, which starts the curve one snapshot late: on the synthetic
+    start-ups of tests/test_predict.py 7 % low at the first point, 4 % at the sixth); plus
+    the rate terms of eq. 27, ``e_p v_s^2`` and ``e_s v_s^2``, with ``T_g = f v_s`` from the
+    start as eq. 3b-6 assumes. (The closed form does not stop where ``u_s / Delta`` leaves
+    the convex region, as :func:`gsh_model.simulate_homogeneous` does;
+    :mod:`comparisons.claims` reports the material's ``u_c / Delta_c`` against the limit
+    ``sqrt(2 B/A)``.)
 
     Far along the strain it reaches the critical state's ``sigma_s / P`` (eq. 27):
 
@@ -206,9 +209,13 @@ def predict_transient(fm: FittedMaterial, g: pd.DataFrame,
     scale, _ = _strain_scale(run_id, results)
     eps = g["strain"].to_numpy(dtype=float) * scale
     keep = eps > 0
+    # Delta_0 from the pressure at the start of shear: the last snapshot at eps_s <= 0 (u_s =
+    # 0 there, as the closed form starts), else the first one sheared
+    rest = g["P"].to_numpy(float)[~keep]
     eps, P, S = eps[keep], g["P"].to_numpy(float)[keep], g["sigma_s"].to_numpy(float)[keep]
     if len(eps) < 5:
         return []
+    P0 = float(rest[-1]) if len(rest) and np.isfinite(rest[-1]) else float(P[0])
     # the bulk v_s = gamma_dot_measured / sqrt(2) (the transients' shear_rate_measured is the
     # bulk rate; ``scale`` converts the nominal strain, it is not a rate factor)
     v_s = float(g["shear_rate_measured"].iloc[0]) / math.sqrt(2.0)
@@ -222,7 +229,7 @@ def predict_transient(fm: FittedMaterial, g: pd.DataFrame,
            Observed("sigma_s", "Pa", "|sigma*_ij|", S, np.full(len(S), eS), eps, "eps_s"),
            Observed("mu_s", "", SIGMA_S_P, mu, np.abs(mu) * np.hypot(eS / S, eP / P), eps,
                     "eps_s")]
-    return _evaluate(fm, [rho], transient_model(rho, v_s, eps, float(P[0])), obs, run_id,
+    return _evaluate(fm, [rho], transient_model(rho, v_s, eps, P0), obs, run_id,
                      "start-up transient", errors=ERRORS["start-up"])
 
 

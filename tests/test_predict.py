@@ -447,3 +447,19 @@ def test_the_placeholder_window_holds_the_gauge_density():
     m = fm.material([0.609 * 2500.0], {"rho_cp": 0.5})
     assert m.rho_cp > 0.6336 * 2500.0
     assert m.f(0.6336 * 2500.0) == pytest.approx(1.0, rel=1e-12)
+
+
+def test_a_start_up_is_predicted_from_its_pressure_at_the_start_of_shear():
+    """Delta_0 comes from the pressure at eps_s = 0 (u_s = 0 there, where the closed form
+    starts); it came from the first sheared snapshot, which started the curve one snapshot
+    late: the noise-free start-up of the generating material, predicted from that material
+    itself, came out 6.9 % low in P at the first point and 4.5 % at the sixth."""
+    from comparisons.fitted_material import COEFFICIENTS
+    from comparisons.predict import predict_transient
+
+    clean = transient_table(TRUE, "tr0", 0.6, 0.0, 1)
+    fm = FittedMaterial.from_values({n: getattr(TRUE, n) for n in COEFFICIENTS}, rho_p=RHO_P,
+                                    rho_ref=RHO_REF)
+    got = {p.quantity: p for p in predict_transient(fm, clean, None)}
+    for q in ("P", "sigma_s", "mu_s"):
+        assert np.max(np.abs(got[q].gsh / got[q].dem - 1)) < 1e-4, q
