@@ -11,7 +11,24 @@ fraction of the DEM error.
 
 Placeholders and their alternatives (SI; ``rho`` in kg/m^3):
 
-* transport coefficients and ``B0``, ``xi_T``, ``Delta_c``: ``Material.default()``'s value,
+* ``B0`` where the data give its scale -- the start-up transients' ``B(rho)`` of the fit
+  summary beside the material (:func:`comparisons.fitted_inputs.anchors_of`) -- is *anchored*
+  to it: ``B0`` is the weighted mean of ``B / B_shape(rho; rho_lp, rho_cp)`` over the
+  transients inside the window, with that material's ``rho_lp`` and ``rho_cp`` (fitted,
+  moved by an error or placeholders; the window holds the transients' densities), as the
+  material fit makes it. It then has no alternatives of its own: ``B`` at the transients'
+  density is measured (and moved by its error in the predictive error), and what the data do
+  not fix, ``B`` elsewhere, moves with the alternatives of the window. (With
+  ``Material.default()``'s 7e9 Pa against a fitted 1e6 Pa, halving or doubling ``B0`` could
+  not reveal a sensitivity: the static stresses dwarfed the rate terms whatever the factor,
+  and ``mu_s`` at 1000/s came out 'predicted' 0.409 +- 0.012 against 0.360.) Transients that
+  all lie outside a fitted window give only a scale: ``B0`` is their ``B``'s geometric mean,
+  alternatives x0.1 and x10 (``B_shape`` is of order one inside the window, and a decade
+  either way spans where the rate terms of eq. 27 go from negligible to dominant). Without a
+  transient ``B0`` is ``Material.default()``'s, alternatives x0.5 and x2: then ``Delta_c``,
+  ``lam`` and ``lam1`` (the transients' too) are placeholders, and every stress depends on
+  them;
+* transport coefficients, ``xi_T``, ``Delta_c``: ``Material.default()``'s value,
   alternatives x0.5 and x2;
 * ``rho_cp``, ``rho_lp``: ``Material.default()``'s packing fractions (0.64, 0.58) times
   ``rho_p``, widened to hold every density to be predicted (``rho_bar`` and ``rho_cp`` at
@@ -37,12 +54,13 @@ import math
 import re
 import tomllib
 from collections.abc import Iterator
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
 from gsh_model.material import Material, MaterialError, rho_bar_of, rho_lp_of
 
+from .fitted_inputs import Inputs, anchors_of, b0_of, inputs_of, summary_beside
 from .fitted_toml import parameter_tables, read_values
 from .material_fit import ASSUMED, DETERMINED, NEEDS
 
@@ -70,7 +88,10 @@ class FittedMaterialError(ValueError):
 class FittedMaterial:
     """``values``: the determined and assumed coefficients; ``errors``: standard errors of the
     determined ones; ``status``/``needs``: per coefficient, from ``[parameters.<name>]``;
-    ``rho_p`` (kg/m^3) and ``rho_ref`` (the gauge's density) where known."""
+    ``rho_p`` (kg/m^3) and ``rho_ref`` (the gauge's density) where known; ``summary``: the
+    fit summary (``fits.json``) the material was made from, whose primaries the predictive
+    errors move (:mod:`comparisons.fitted_inputs`); ``anchors``: ``(rho, B, B_err)`` of its
+    transients (None: the summary's), which an undetermined ``B0`` is anchored to."""
 
     values: dict[str, float]
     errors: dict[str, float]
@@ -80,15 +101,20 @@ class FittedMaterial:
     rho_ref: float | None
     path: str = ""
     table: dict[str, Any] = field(default_factory=dict)
+    summary: dict[str, Any] | None = None
+    anchors: tuple[tuple[float, float, float], ...] | None = None
+    _inputs: dict[Any, Inputs] = field(default_factory=dict, init=False, repr=False,
+                                       compare=False)
 
     @classmethod
     def from_values(cls, values: dict[str, float], errors: dict[str, float] | None = None,
-                    rho_p: float | None = None, rho_ref: float | None = None
-                    ) -> FittedMaterial:
-        """From plain numbers (every given coefficient counts as determined)."""
+                    rho_p: float | None = None, rho_ref: float | None = None,
+                    summary: dict[str, Any] | None = None) -> FittedMaterial:
+        """From plain numbers (every given coefficient counts as determined); ``summary``: a
+        fit summary that made them (its transients anchor an undetermined ``B0``)."""
         errors = dict(errors or {})
         status = {n: DETERMINED if n in values else "not determined" for n in COEFFICIENTS}
-        return cls(dict(values), errors, status, {}, rho_p, rho_ref)
+        return cls(dict(values), errors, status, {}, rho_p, rho_ref, summary=summary)
 
     @classmethod
     def from_toml(cls, path: str | Path, rho_p: float | None = None) -> FittedMaterial:
@@ -128,7 +154,8 @@ class FittedMaterial:
 
             rho_p = rho_p_of(path.parent)
         b_ref = params.get("b_ref", {}).get("value")
-        out = cls(values, errors, status, needs, rho_p, rho_ref, str(path), params)
+        out = cls(values, errors, status, needs, rho_p, rho_ref, str(path), params,
+                  summary=summary_beside(path))
         if b_ref is not None:
             out.table["b_ref_value"] = float(b_ref)
         return out
@@ -144,6 +171,34 @@ class FittedMaterial:
         """Coefficients with a value and a standard error (propagated into predictions)."""
         return [n for n in COEFFICIENTS if n in self.values and self.status.get(n) !=
                 ASSUMED and self.errors.get(n, 0.0) > 0]
+
+    def inputs(self) -> Inputs:
+        """The primary quantities the predictive errors move, and the materials they make
+        (:func:`comparisons.fitted_inputs.inputs_of`; cached while the values, errors and
+        densities stay)."""
+        key = (self.rho_p, self.rho_ref, id(self.summary), tuple(sorted(self.values.items())),
+               tuple(sorted(self.errors.items())))
+        if key not in self._inputs:
+            self._inputs.clear()
+            self._inputs[key] = inputs_of(self)
+        return self._inputs[key]
+
+    def anchor_list(self) -> tuple[tuple[float, float, float], ...]:
+        """``(rho, B, B_err)`` of the transients an undetermined ``B0`` is anchored to."""
+        return self.anchors if self.anchors is not None else anchors_of(self.summary,
+                                                                        self.rho_p)
+
+    def b0_mode(self) -> str:
+        """How an undetermined ``B0`` is placed (module docstring): ``"anchored"``,
+        ``"scale"`` (transients outside the fitted window only) or ``"default"``."""
+        anchors = self.anchor_list()
+        if not anchors:
+            return "default"
+        lp, cp = self.values.get("rho_lp"), self.values.get("rho_cp")
+        if lp is None or cp is None:
+            return "anchored"
+        bar = rho_bar_of(lp, cp)
+        return "anchored" if any(bar < rho < cp for rho, _, _ in anchors) else "scale"
 
     def need(self, name: str) -> str:
         """What run would determine ``name``."""
@@ -162,8 +217,12 @@ class FittedMaterial:
     # ---- full materials -----------------------------------------------------------------
     def _window(self, rhos: list[float], scale: dict[str, float]) -> dict[str, float]:
         rp = self.rho_p or 2500.0
-        # the gauge density too: a window without it would leave f(rho_ref) undefined
+        # the gauge density too: a window without it would leave f(rho_ref) undefined; and
+        # the densities of the transients an undetermined B0 is anchored to
         rhos = [*rhos, self.rho_ref] if self.rho_ref else list(rhos)
+        if "B0" not in self.values:
+            cp = self.values.get("rho_cp")
+            rhos += [rho for rho, _, _ in self.anchor_list() if cp is None or rho < cp]
         lo, hi = min(rhos) / rp, max(rhos) / rp
         out = {}
         cp = self.values.get("rho_cp")
@@ -194,6 +253,8 @@ class FittedMaterial:
         if vals["a"] >= 1.0:
             vals["a"] = 0.5 * (1.0 + d.a)
         vals.update(self._window(rhos, scale))
+        if "B0" not in self.values:
+            vals["B0"] = self._b0(vals["rho_lp"], vals["rho_cp"]) * scale.get("B0", 1.0)
         # the gauge f(rho_ref) = 1 in every variant: b(rho_ref) = eta1 / (R_T rho_ref) with
         # this material's eta1 and R_T (fitted, moved by an error, or placeholders)
         b_ref = vals["eta1"] / (vals["R_T"] * self.rho_ref) if self.rho_ref else None
@@ -205,18 +266,32 @@ class FittedMaterial:
                     vals[n] *= s
         return Material(**vals, dilatancy_stress=False)
 
-    def variants(self) -> Iterator[tuple[str, dict[str, float]]]:
-        """``(name, scale)`` for each undetermined coefficient and alternative (x0.5, x2)."""
-        for name in self.undetermined:
-            for factor in (0.5, 2.0):
-                yield name, {name: factor}
-
     def shifted(self, name: str, sign: float) -> FittedMaterial:
-        """A copy with the determined ``name`` moved by ``sign`` standard errors."""
-        vals = dict(self.values)
-        vals[name] = vals[name] + sign * self.errors[name]
-        return FittedMaterial(vals, self.errors, self.status, self.needs, self.rho_p,
-                              self.rho_ref, self.path, self.table)
+        """A copy with the determined coefficient ``name`` alone moved by ``sign`` standard
+        errors (the predictive errors move the primaries instead: :meth:`inputs`)."""
+        return replace(self, values={**self.values,
+                                     name: self.values[name] + sign * self.errors[name]})
+
+    def _b0(self, rho_lp: float, rho_cp: float) -> float:
+        """The placeholder of an undetermined ``B0`` in the window ``rho_lp``, ``rho_cp``
+        (module docstring)."""
+        anchors = self.anchor_list()
+        b0 = b0_of(anchors, rho_lp, rho_cp) if anchors else None
+        if b0 is not None:
+            return b0
+        if anchors:
+            return math.exp(sum(math.log(b) for _, b, _ in anchors) / len(anchors))
+        return Material.default().B0
+
+    def variants(self) -> Iterator[tuple[str, dict[str, float]]]:
+        """``(name, scale)`` for each undetermined coefficient and alternative (x0.5, x2;
+        ``B0``: none where anchored, x0.1 and x10 where only scaled by the transients)."""
+        for name in self.undetermined:
+            factors = (0.5, 2.0)
+            if name == "B0":
+                factors = {"anchored": (), "scale": (0.1, 10.0)}.get(self.b0_mode(), factors)
+            for factor in factors:
+                yield name, {name: factor}
 
 
 def _rho_ref(params: dict[str, Any]) -> float | None:

@@ -66,10 +66,11 @@ TAPPING_REASON = (
     "at another Gamma is not predicted")
 #: the predictive error per protocol (:func:`comparisons.predict_eval.evaluate`): Monte Carlo
 #: for all three, since none is costly. Measured per run on the synthetic runs of
-#: tests/test_predict.py (8 determined coefficients, 4 undetermined), linearised / Monte
-#: Carlo: steady 1 / 5 ms, start-up 2 / 6 ms (closed form), cessation 0.2 / 0.6 s (an
-#: integration takes 9 ms; 25 of them / 73). A sweep with long cessation runs may set
-#: "cessation" to LINEAR
+#: tests/test_predict.py (8 primaries, 4 undetermined coefficients), linearised / Monte
+#: Carlo: steady 4 / 14 ms, start-up 4 / 10 ms (closed form), cessation 0.35 / 1.1 s (an
+#: integration takes 9 ms); the material fit per draw (0.3 ms) is made once per material
+#: (:mod:`comparisons.fitted_inputs`). A sweep with long cessation runs may set "cessation"
+#: to LINEAR
 ERRORS = {"steady": MONTE_CARLO, "start-up": MONTE_CARLO, "cessation": MONTE_CARLO}
 SIGMA_S_P = ("mu_s = sigma_s/P, sigma_s = |sigma*_ij| (mu = tau/P equals mu_s/sqrt(2) in GSH "
              "simple shear, not in the DEM, whose normal stresses differ)")

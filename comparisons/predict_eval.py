@@ -10,14 +10,18 @@ integrated or evaluated by ``gsh_model``). :func:`evaluate` calls it
   :meth:`~comparisons.fitted_material.FittedMaterial.variants`): a quantity that moves by
   more than :data:`SENSITIVITY` of the DEM error at any point is **not predicted**, and the
   row names the coefficient(s) and the run that would determine them;
-* for the predictive error, either (``errors=LINEAR``) twice per determined coefficient,
-  moved by -+ one standard error: ``sigma_GSH = sqrt(sum_k ((g(c_k + e_k) - g(c_k - e_k)) /
-  2)^2)`` (linearised, the coefficients' errors taken as independent, as the identifiability
-  table gives them); or (``errors=MONTE_CARLO``) once per sample of the determined
-  coefficients drawn from their normal errors (:data:`MC_SAMPLES` of them, a generator seeded
-  with :data:`MC_SEED`; a draw that breaks the Material's own checks is rejected and
-  replaced, one the model cannot evaluate counts as failed and is replaced too, both counted
-  in the row; only evaluated draws are samples):
+* for the predictive error, the *primary* quantities the material is made of -- each fit's
+  own results (a transient's ``B``, ``Delta_c``, ``lambda f`` jointly, by the 3b-6 fit's
+  covariance; the tapping's ``phi_cp``, ``phi_lp``; a cessation's ``tau``; ``e_s``), from
+  which the material fit derives ``B0``, ``Delta_c``, ``lam`` ... per draw
+  (:mod:`comparisons.fitted_inputs`; moving the coefficients apart made the error of the
+  steady ``P`` 24 % where ``B`` at that density is known to 3 %, the z rms of held-out runs
+  0.01) -- either (``errors=LINEAR``) twice per primary, moved by -+ one standard error:
+  ``sigma_GSH = sqrt(sum_k ((g(c_k + e_k) - g(c_k - e_k)) / 2)^2)`` (linearised); or
+  (``errors=MONTE_CARLO``) once per sample of the primaries drawn from their normal errors
+  (:data:`MC_SAMPLES` evaluated samples, a generator seeded with :data:`MC_SEED`; a draw
+  that the fit or the Material's own checks refuse is rejected and replaced, one the model
+  cannot evaluate counts as failed and is replaced too, both counted in the row):
   ``sigma_GSH`` is the samples' standard deviation. The linearised error understates the
   spread of a prediction that is not linear in the coefficients over their errors: where a
   fitted value lands near an extremum (``mu1`` of ``u_c / Delta_c`` near the convexity
@@ -27,7 +31,7 @@ integrated or evaluated by ``gsh_model``). :func:`evaluate` calls it
 Then ``z = (DEM - GSH) / hypot(DEM error, sigma_GSH)`` per point. For a time series the
 prediction error is common to all points (one material), so the per-point ``z`` are
 correlated; the row gives their rms and largest ``|z|`` as a measure, not a chi-square test.
-Each prediction keeps the deviations its error is made of (``gsh_dev``: per coefficient, or
+Each prediction keeps the deviations its error is made of (``gsh_dev``: per primary, or
 per Monte-Carlo sample, the same draws for every run), so that a chi-square over several
 points and runs can use their joint covariance (:mod:`comparisons.claims_stats`), and says
 which method gave its error (``error_method``).
@@ -45,7 +49,7 @@ which method gave its error (``error_method``).
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -204,14 +208,22 @@ Errors = tuple[dict[str, np.ndarray], dict[str, dict[str, np.ndarray]], str]
 
 def _linear(fm: FittedMaterial, rhos: list[float], model: Model, base: dict[str, np.ndarray],
             quantities: list[str]) -> Errors:
-    """Variance and deviations per quantity from -+ one standard error of each determined
-    coefficient (a one-sided difference where one side cannot be evaluated; infinite where
-    neither can)."""
+    """Variance and deviations per quantity from -+ one standard error of each primary
+    quantity (:meth:`~comparisons.fitted_material.FittedMaterial.inputs`; a one-sided
+    difference where one side cannot be evaluated; infinite where neither can)."""
+    inputs = fm.inputs()
     var = {q: np.zeros_like(base[q]) for q in quantities}
     dev: dict[str, dict[str, np.ndarray]] = {q: {} for q in quantities}
-    for name in fm.determined:
-        up = _safe(model, lambda name=name: fm.shifted(name, +1.0).material(rhos))
-        dn = _safe(model, lambda name=name: fm.shifted(name, -1.0).material(rhos))
+
+    def at(name: str, sign: float):
+        moved = inputs.at({name: sign})
+        if moved is None:
+            raise PredictionError(f"the fit refuses {name} moved by {sign:+g} sigma")
+        return moved.material(rhos)
+
+    for name in inputs.labels:
+        up = _safe(model, lambda name=name: at(name, +1.0))
+        dn = _safe(model, lambda name=name: at(name, -1.0))
         for q in quantities:
             if isinstance(up, str) and isinstance(dn, str):
                 var[q] = var[q] + np.inf
@@ -223,23 +235,25 @@ def _linear(fm: FittedMaterial, rhos: list[float], model: Model, base: dict[str,
                 d = (up[q] - dn[q]) / 2.0
             dev[q][name] = d
             var[q] = var[q] + d**2
-    return var, dev, (f"{LINEAR}: -+1 sigma central differences of {len(fm.determined)} "
-                      "coefficient(s), taken as independent")
+    return var, dev, (f"{LINEAR}: -+1 sigma central differences of {inputs.what}, taken as "
+                      "independent")
 
 
 def _monte_carlo(fm: FittedMaterial, rhos: list[float], model: Model,
                  base: dict[str, np.ndarray], quantities: list[str], n_samples: int,
                  seed: int) -> Errors | str:
     """Variance (the samples' variance) and deviations per quantity from ``n_samples``
-    evaluated draws of the determined coefficients from their independent normal errors. A
-    draw that breaks the Material's own checks is rejected and the next one taken (sampling
-    the normal errors truncated to valid materials); one the model cannot evaluate counts as
-    failed and is replaced too; neither counts as a sample. At most :data:`MC_MAX_DRAWS`
-    times ``n_samples`` draws. The reason why not where fewer than :data:`MC_MIN_USABLE` of
+    evaluated draws of the primary quantities from their independent normal errors
+    (:meth:`~comparisons.fitted_material.FittedMaterial.inputs`). A draw the fit or the
+    Material's checks refuse is rejected and the next one taken (sampling the normal errors
+    truncated to valid materials); one the model cannot evaluate counts as failed and is
+    replaced too; neither counts as a sample. At most :data:`MC_MAX_DRAWS` times
+    ``n_samples`` draws. The reason why not where fewer than :data:`MC_MIN_USABLE` of
     ``n_samples`` were evaluated, or where more than ``1 - MC_MIN_USABLE`` of the valid
     materials could not be evaluated (the spread would be that of the part of the
     coefficients' range the model leaves out)."""
-    names = fm.determined
+    inputs = fm.inputs()
+    names = inputs.labels
     draws = np.random.default_rng(seed).standard_normal((MC_MAX_DRAWS * n_samples,
                                                          len(names)))
     samples: dict[str, list[np.ndarray]] = {q: [] for q in quantities}
@@ -248,11 +262,11 @@ def _monte_carlo(fm: FittedMaterial, rhos: list[float], model: Model,
         if len(labels) == n_samples:
             break
         used += 1
-        vals = dict(fm.values)
-        for name, u in zip(names, row, strict=True):
-            vals[name] = vals[name] + u * fm.errors[name]
+        moved = inputs.at(dict(zip(names, row, strict=True)))
         try:
-            material = replace(fm, values=vals).material(rhos)
+            if moved is None:
+                raise MaterialError("the fit refuses the draw")
+            material = moved.material(rhos)
         except MaterialError:
             rejected += 1
             continue
@@ -265,8 +279,8 @@ def _monte_carlo(fm: FittedMaterial, rhos: list[float], model: Model,
         for q in quantities:
             samples[q].append(out[q])
     n = len(labels)
-    counts = (f"{n} evaluated samples of {len(names)} coefficient(s) (seed {seed}; {used} "
-              f"draws: {rejected} rejected by the material's checks, {failed} not evaluable)")
+    counts = (f"{n} evaluated samples of {inputs.what} (seed {seed}; {used} draws: "
+              f"{rejected} rejected by the material's checks, {failed} not evaluable)")
     if n < max(MC_MIN_USABLE * n_samples, 2) or failed > (1 - MC_MIN_USABLE) * (n + failed):
         return f"{MONTE_CARLO} not usable: {counts}"
     var, dev = {}, {}
@@ -307,7 +321,7 @@ def evaluate(fm: FittedMaterial, rhos: list[float], model: Model, observed: list
                 sensitive[o.quantity].append(name)
     quantities = [o.quantity for o in observed]
     res = _monte_carlo(fm, rhos, model, base, quantities, n_samples, seed) \
-        if errors == MONTE_CARLO and fm.determined else None
+        if errors == MONTE_CARLO and fm.inputs().labels else None
     if res is None or isinstance(res, str):
         var, dev, method = _linear(fm, rhos, model, base, quantities)
         if isinstance(res, str):

@@ -104,6 +104,12 @@ def _by(preds):
     return {(p.run_id, p.quantity): p for p in preds}
 
 
+def _scalars(preds):
+    """The steady (scalar) predictions by (run, quantity): a run's start-up series of the
+    same quantity does not shadow them."""
+    return {(p.run_id, p.quantity): p for p in preds if not p.is_series}
+
+
 def test_held_back_runs_of_the_same_material_are_predicted_within_errors(fitted):
     """Truth: runs gsh_model made from the generating material, not fitted."""
     _, out, tables = fitted
@@ -447,6 +453,126 @@ def test_the_placeholder_window_holds_the_gauge_density():
     m = fm.material([0.609 * 2500.0], {"rho_cp": 0.5})
     assert m.rho_cp > 0.6336 * 2500.0
     assert m.f(0.6336 * 2500.0) == pytest.approx(1.0, rel=1e-12)
+
+
+def test_the_predictive_errors_move_what_the_fits_measured_not_the_coefficients(fitted):
+    """B0 = B(rho_tr) / B_shape(rho_tr; rho_lp, rho_cp), Delta_c = 1/(lam r) and one 3b-6
+    fit's B, Delta_c, lambda f are nearly +-1 correlated: the errors move each fit's results
+    (the transient's jointly, by its covariance in fits.json) and derive the coefficients by
+    the material fit. The steady P at the transients' density was predicted to +-24.5 % and
+    mu_s to +-3.5 %; over 50 seeds (README) both come out 0.14-0.16 % with held-out z rms
+    0.9-1.2 (it was 0.012 for P and 0.14 for mu_s). So a material with B0 x1.3 (P +30 %; its
+    z was 1.2) or Delta_c x0.9 is flagged."""
+    _, out, _ = fitted
+    fm = FittedMaterial.from_toml(out / "material.toml")
+    assert "primaries of fits.json (transients (the 3b-6 fit's covariance)" in \
+        fm.inputs().what
+    got = _scalars(predict_tables(fm, _held(TRUE, "", 10)))
+    for q, bound in (("P", 0.005), ("mu_s", 0.005), ("T_k", 0.03)):
+        p = got[("h-slow", q)]
+        assert p.status == PREDICTED and abs(p.z[0]) < 3, (q, p.z)
+        assert 0 < p.gsh_err[0] / p.gsh[0] < bound, (q, p.gsh_err[0] / p.gsh[0])
+        assert "primaries of fits.json" in p.error_method, p.error_method
+    for other, quantity in ((TRUE.replace(B0=1.3 * TRUE.B0), "P"),
+                            (TRUE.replace(Delta_c=0.9 * TRUE.Delta_c), "mu_s")):
+        preds = [p for p in predict_tables(fm, {"results": _held(other, "n", 11)["results"]})
+                 if p.run_id == "nh-slow" and p.quantity == quantity and not p.is_series]
+        assert preds[0].status == PREDICTED and abs(preds[0].z[0]) > 3, preds[0].z
+
+
+def test_without_fits_json_delta_c_follows_lam_and_the_strain_ratio(fitted, tmp_path):
+    """material.toml alone (no fit summary beside it): the coefficients are moved on their
+    own, but Delta_c = 1/(lam r) with r from [parameters.strain_ratio], so mu_s, fixed by r
+    (0.17 %), is not blurred by lam's 2.5 % and Delta_c's 1.8 % drawn apart (3.5 %)."""
+    import shutil
+
+    _, out, _ = fitted
+    shutil.copy(out / "material.toml", tmp_path / "material.toml")
+    fm = FittedMaterial.from_toml(tmp_path / "material.toml", rho_p=RHO_P)
+    assert fm.summary is None and "strain_ratio" in fm.inputs().labels
+    assert "Delta_c" not in fm.inputs().labels
+    held = {"results": _held(TRUE, "", 10)["results"]}
+    mu = _scalars(predict_tables(fm, held))[("h-slow", "mu_s")]
+    assert mu.status == PREDICTED and mu.gsh_err[0] / mu.gsh[0] < 0.005, mu.gsh_err
+    assert "no fits.json beside the material" in mu.error_method, mu.error_method
+
+
+def test_an_undetermined_b0_is_anchored_to_the_transients_b(fitted, tmp_path):
+    """The review's seed 102: rho_lp not resolved by the tapping, so B0 is not determined. Its
+    placeholder was Material.default()'s 7e9 Pa against the true 1e6 Pa, and halving or
+    doubling it could not show that mu_s at v_s = 1000/s depends on it: 'predicted' 0.409 +-
+    0.011 against the DEM's 0.360, z -4.3 (here on this module's fit). Anchored to the
+    transients' B (B0 = B / B_shape of the placeholder window), mu_s there is not predicted
+    (the rate terms need the shape of b(rho)); at a slow rate at the transients' density P and
+    mu_s are predicted within errors, and at another density P depends on rho_lp."""
+    summary, _, _ = fitted
+    s = json.loads(json.dumps(summary, default=float))
+    s["compaction"][0]["phi_lp_err"] = 0.5   # the compaction does not resolve phi_lp
+    write_material(s, RHO_P, tmp_path)
+    (tmp_path / "fits.json").write_text(json.dumps(s))
+    fm = FittedMaterial.from_toml(tmp_path / "material.toml", rho_p=RHO_P)
+    assert {"B0", "rho_lp"} <= set(fm.undetermined) and fm.b0_mode() == "anchored"
+    assert "B0" not in {name for name, _ in fm.variants()}
+    (rho, b, _), = fm.anchor_list()
+    assert fm.material([rho]).B(rho) == pytest.approx(b, rel=1e-12)
+    held = _steady(TRUE, [("v1000", 0.6, 1000.0), ("slow", 0.6, 3.0), ("off", 0.595, 3.0)],
+                   seed=4)
+    got = _scalars(predict_tables(fm, {"results": held}))
+    assert got[("v1000", "mu_s")].status == NOT_PREDICTED
+    assert "B0" not in got[("v1000", "mu_s")].reason and "a" in got[("v1000", "mu_s")].reason
+    for q in ("P", "mu_s"):
+        p = got[("slow", q)]
+        assert p.status == PREDICTED and abs(p.z[0]) < 3, (q, p.reason, p.z)
+    assert got[("off", "P")].status == NOT_PREDICTED and "rho_lp" in got[("off", "P")].reason
+
+
+def test_transients_outside_the_fitted_window_give_b0_a_scale_and_wide_alternatives():
+    """B0 not determined because the transients lie below the tapping's rho_bar: B0 is their
+    B's geometric mean, its alternatives a decade either way; with no transient at all
+    Material.default()'s and x0.5, x2."""
+    values = {"rho_lp": 0.60 * RHO_P, "rho_cp": 0.632 * RHO_P, "R_T": 1.0, "eta1": 0.01}
+    summary = {"transients": [{"phi": 0.55, "B": 1.0e6, "B_err": 3e4},
+                              {"phi": 0.56, "B": 4.0e6, "B_err": 1e5}]}
+    fm = FittedMaterial.from_values(values, {}, RHO_P, RHO_REF, summary=summary)
+    assert fm.b0_mode() == "scale"
+    assert fm.material([RHO_REF]).B0 == pytest.approx(2.0e6)
+    assert [s["B0"] for n, s in fm.variants() if n == "B0"] == [0.1, 10.0]
+    bare = FittedMaterial.from_values(values, {}, RHO_P, RHO_REF)
+    assert bare.b0_mode() == "default" and bare.material([RHO_REF]).B0 == Material.default().B0
+    assert [s["B0"] for n, s in bare.variants() if n == "B0"] == [0.5, 2.0]
+
+
+@pytest.mark.slow
+def test_held_out_z_over_seeds_is_of_order_one_and_other_materials_are_flagged(tmp_path):
+    """30 synthetic round trips (seeds 100-129, fitted as this module's fixture; about 2 min):
+    the steady P, mu_s and T_k of two held-out runs at the gauge density have z rms of order
+    one, and a material with B0 x1.3 or Delta_c x0.9 is flagged in every seed. Measured over 50
+    seeds (100-149; README): z rms P 0.98-1.02, mu_s 1.03-1.08, T_k 0.71-0.75 (eta1's error
+    from eq. 27 is conservative); |z| of the wrong materials' P or mu_s at least 44. With the
+    coefficients drawn apart they were 0.012 (P) and 0.14 (mu_s), B0 x1.3 z 1.2."""
+    z: dict[str, list[float]] = {"P": [], "mu_s": [], "T_k": []}
+    wrong = (("B0", TRUE.replace(B0=1.3 * TRUE.B0), "P"),
+             ("Delta_c", TRUE.replace(Delta_c=0.9 * TRUE.Delta_c), "mu_s"))
+    for seed in range(100, 130):
+        out = tmp_path / str(seed)
+        tables = {"results": _steady(TRUE, FIT_POINTS, seed=seed),
+                  "transients": _transient(TRUE, "tr", 0.3, seed + 1),
+                  "cessation": _cessation(TRUE, "c", 4.0, seed + 2),
+                  "tapping": _tapping(TRUE, seed + 3)}
+        with mock.patch.object(report, "plots", NoPlots()):
+            summary = report.run_fits(tables, out)
+        write_material(summary, RHO_P, out)
+        fm = FittedMaterial.from_toml(out / "material.toml")
+        points = [("slow", 0.6, 3.0), ("c", 0.6, 7.0)]
+        got = _scalars(predict_tables(fm, {"results": _steady(TRUE, points, seed=1000 + seed)}))
+        for (run, q), p in got.items():
+            assert p.status == PREDICTED, (seed, run, q, p.reason)
+            z[q].append(float(p.z[0]))
+        for name, m, q in wrong:
+            bad = _scalars(predict_tables(fm, {"results": _steady(m, points, seed=seed)}))
+            assert min(abs(bad[(run, q)].z[0]) for run, _, _ in points) > 3, (seed, name)
+    rms = {q: float(np.sqrt(np.mean(np.square(v)))) for q, v in z.items()}
+    assert 0.7 < rms["P"] < 1.4 and 0.7 < rms["mu_s"] < 1.4 and 0.5 < rms["T_k"] < 1.4, rms
 
 
 def test_a_start_up_is_predicted_from_its_pressure_at_the_start_of_shear():

@@ -78,7 +78,8 @@ def test_draws_the_material_rejects_are_replaced_and_counted():
     fm = FittedMaterial.from_values(values, errors, rho_p=RHO_P, rho_ref=RHO)
     obs = [Observed("mu_s", "", "sigma_s/P", np.array([0.4]), np.array([0.01]))]
     p = evaluate(fm, [RHO], steady_model(RHO, 0.1), obs, errors=MONTE_CARLO)[0]
-    labels = fm.determined
+    labels = fm.inputs().labels
+    assert labels == fm.determined   # no strain ratio given: the coefficients on their own
     draws = np.random.default_rng(MC_SEED).standard_normal((8 * MC_SAMPLES, len(labels)))
     lam = values["lam"] + draws[:, labels.index("lam")] * errors["lam"]
     n_used = np.nonzero(np.cumsum(lam > 0) == MC_SAMPLES)[0][0] + 1
@@ -120,7 +121,7 @@ def test_draws_the_model_cannot_evaluate_are_replaced_and_not_counted_as_samples
     512 (the spread would be that of the part the model leaves out)."""
     values, errors = _material(0.5)
     fm = FittedMaterial.from_values(values, errors, rho_p=RHO_P, rho_ref=RHO)
-    labels = fm.determined
+    labels = fm.inputs().labels
     draws = np.random.default_rng(MC_SEED).standard_normal((8 * MC_SAMPLES, len(labels)))
     u = draws[:, labels.index("lam")]
 
@@ -146,3 +147,42 @@ def test_draws_the_model_cannot_evaluate_are_replaced_and_not_counted_as_samples
     third = evaluate(fm, [RHO], failing(0.4307), obs, errors=MONTE_CARLO)[0]   # P(u > .43) = 1/3
     assert third.error_method.startswith(LINEAR) and "monte carlo not usable: 64 evaluated" \
         in third.error_method, third.error_method
+
+
+def _transient_row(run_id, lam_f, err=0.02):
+    """A fit summary's transient row at phi 0.6 (no covariance: the quoted errors)."""
+    dc, lam1 = 0.05, 0.25 * lam_f
+    r = 1.0 / (lam_f * dc)
+    return {"run_id": run_id, "phi": 0.6, "B": 1e6, "B_err": 3e4, "lambda_f": lam_f,
+            "lambda_f_err": err * lam_f, "lambda1_f": lam1, "lambda1_f_err": 0.01 * lam1,
+            "Delta_c": dc, "Delta_c_err": 0.02 * dc, "u_c": 1 / lam_f,
+            "u_c_err": err / lam_f, "strain_ratio": r, "strain_ratio_err": 0.002 * r}
+
+
+def test_disagreeing_runs_are_scaled_by_the_birge_ratio_of_the_mean_they_enter(tmp_path):
+    """Two transients whose lambda f differ by 10 of their errors (and r by 45): the
+    material's lam and strain ratio have their errors scaled by the Birge ratios (6.4, 64; the
+    notes say so). The predictive error moves the runs' own values, each quantity by the ratio
+    of the mean it enters, so that a quantity equal to lam, or to r = 1/(lam Delta_c), has the
+    material's error (unscaled it would be 1/sqrt(sum w); one ratio for all, r's 64, made
+    lam's 10 times too large)."""
+    import json
+
+    from comparisons.material_fit import write_material
+
+    summary = {"transients": [_transient_row("a", 20.0), _transient_row("b", 24.0)]}
+    write_material(summary, RHO_P, tmp_path)
+    (tmp_path / "fits.json").write_text(json.dumps(summary))
+    fm = FittedMaterial.from_toml(tmp_path / "material.toml", rho_p=RHO_P)
+    inputs = fm.inputs()
+    assert "primaries of fits.json" in inputs.what and "Birge-scaled: " in inputs.what
+    for name, birge in (("lam", 6.4), ("strain_ratio", 64.0)):
+        assert inputs.scales[name] == birge, inputs.scales
+        assert f"Birge ratio sqrt(chi^2/dof) = {birge:.3g}" in fm.table[name]["note"]
+    r = fm.table["strain_ratio"]
+    assert fm.values["Delta_c"] * fm.values["lam"] * r["value"] == pytest.approx(1.0)
+    obs = [Observed(q, "", "", np.array([1.0]), np.array([1.0])) for q in ("lam", "r")]
+    model = lambda m: {"lam": np.array([m.lam]), "r": np.array([1 / (m.lam * m.Delta_c)])}  # noqa: E731
+    got = {p.quantity: p for p in evaluate(fm, [RHO], model, obs, errors=LINEAR)}
+    assert got["lam"].gsh_err[0] == pytest.approx(fm.errors["lam"], rel=0.02)
+    assert got["r"].gsh_err[0] == pytest.approx(r["error"], rel=0.02)
