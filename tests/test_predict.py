@@ -589,3 +589,23 @@ def test_a_start_up_is_predicted_from_its_pressure_at_the_start_of_shear():
     got = {p.quantity: p for p in predict_transient(fm, clean, None)}
     for q in ("P", "sigma_s", "mu_s"):
         assert np.max(np.abs(got[q].gsh / got[q].dem - 1)) < 1e-4, q
+
+
+def test_a_barely_determined_rho_lp_still_draws(fitted, tmp_path):
+    """rho_lp = 1325 +- 639 kg/m^3 (48 %, as the review's seed 105), B0 +- 44 %: in a draw the
+    material fit's refusal of relative errors above 50 % would refuse rho_lp moved by -1 sigma
+    (93 %) and 478 of the 512 draws, leaving the Monte-Carlo error unusable and the linearised
+    one infinite, so that even T_k came out not predicted. The draws keep the nominal errors
+    and are not refused for them: everything steady at the gauge density is predicted."""
+    summary, _, _ = fitted
+    s = json.loads(json.dumps(summary, default=float))
+    s["compaction"][0].update(phi_lp=0.53, phi_lp_err=0.2556)
+    write_material(s, RHO_P, tmp_path)
+    (tmp_path / "fits.json").write_text(json.dumps(s))
+    fm = FittedMaterial.from_toml(tmp_path / "material.toml", rho_p=RHO_P)
+    assert fm.errors["rho_lp"] / fm.values["rho_lp"] > 0.45 and "B0" in fm.values
+    got = _scalars(predict_tables(fm, {"results": _held(TRUE, "", 10)["results"]}))
+    for q in ("P", "mu_s", "T_k"):
+        p = got[("h-slow", q)]
+        assert p.status == PREDICTED and abs(p.z[0]) < 3, (q, p.reason, p.z)
+        assert p.error_method.startswith("monte carlo: sample sd of 64"), p.error_method
