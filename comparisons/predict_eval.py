@@ -10,13 +10,18 @@ integrated or evaluated by ``gsh_model``). :func:`evaluate` calls it
   :meth:`~comparisons.fitted_material.FittedMaterial.variants`): a quantity that moves by
   more than :data:`SENSITIVITY` of the DEM error at any point is **not predicted**, and the
   row names the coefficient(s) and the run that would determine them;
-* for the predictive error, either (``errors=LINEAR``) twice per determined coefficient,
-  moved by -+ one standard error: ``sigma_GSH = sqrt(sum_k ((g(c_k + e_k) - g(c_k - e_k)) /
-  2)^2)`` (linearised, the coefficients' errors taken as independent, as the identifiability
-  table gives them); or (``errors=MONTE_CARLO``) once per sample of the determined
-  coefficients drawn from their normal errors (:data:`MC_SAMPLES` of them, a generator seeded
-  with :data:`MC_SEED`; a draw that breaks the Material's own checks is rejected and
-  replaced, one the model cannot evaluate counts as failed, both counted in the row):
+* for the predictive error, the *primary* quantities the material is made of -- each fit's
+  own results (a transient's ``B``, ``Delta_c``, ``lambda f`` jointly, by the 3b-6 fit's
+  covariance; the tapping's ``phi_cp``, ``phi_lp``; a cessation's ``tau``; ``e_s``), from
+  which the material fit derives ``B0``, ``Delta_c``, ``lam`` ... per draw
+  (:mod:`comparisons.fitted_inputs`; moving the coefficients apart made the error of the
+  steady ``P`` 24 % where ``B`` at that density is known to 3 %, the z rms of held-out runs
+  0.01) -- either (``errors=LINEAR``) twice per primary, moved by -+ one standard error:
+  ``sigma_GSH = sqrt(sum_k ((g(c_k + e_k) - g(c_k - e_k)) / 2)^2)`` (linearised); or
+  (``errors=MONTE_CARLO``) once per sample of the primaries drawn from their normal errors
+  (:data:`MC_SAMPLES` evaluated samples, a generator seeded with :data:`MC_SEED`; a draw
+  that the fit or the Material's own checks refuse is rejected and replaced, one the model
+  cannot evaluate counts as failed and is replaced too, both counted in the row):
   ``sigma_GSH`` is the samples' standard deviation. The linearised error understates the
   spread of a prediction that is not linear in the coefficients over their errors: where a
   fitted value lands near an extremum (``mu1`` of ``u_c / Delta_c`` near the convexity
@@ -26,7 +31,7 @@ integrated or evaluated by ``gsh_model``). :func:`evaluate` calls it
 Then ``z = (DEM - GSH) / hypot(DEM error, sigma_GSH)`` per point. For a time series the
 prediction error is common to all points (one material), so the per-point ``z`` are
 correlated; the row gives their rms and largest ``|z|`` as a measure, not a chi-square test.
-Each prediction keeps the deviations its error is made of (``gsh_dev``: per coefficient, or
+Each prediction keeps the deviations its error is made of (``gsh_dev``: per primary, or
 per Monte-Carlo sample, the same draws for every run), so that a chi-square over several
 points and runs can use their joint covariance (:mod:`comparisons.claims_stats`), and says
 which method gave its error (``error_method``).
@@ -44,7 +49,7 @@ which method gave its error (``error_method``).
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -62,6 +67,8 @@ SENSITIVITY = 0.1
 #: controls it, however little it moves in absolute terms
 ELASTICITY = 0.05
 PREDICTED, NOT_PREDICTED = "predicted", "not predicted"
+#: ``values_at`` of a series' row: its GSH/DEM values and z are those of its last point
+LAST_POINT = "last point"
 #: the two ways to a predictive error (module docstring)
 LINEAR, MONTE_CARLO = "linearised", "monte carlo"
 #: samples of the determined coefficients per Monte-Carlo error: the relative error of a
@@ -71,9 +78,10 @@ MC_SAMPLES = 64
 #: random numbers: the predictions of several runs share them, so their joint covariance is
 #: the samples' covariance)
 MC_SEED = 2017
-#: the least fraction of :data:`MC_SAMPLES` that must be usable (accepted by the Material's
-#: checks and evaluable by the model) for a Monte-Carlo error; below it the linearised error
-#: is used and the row says why
+#: the least fraction of :data:`MC_SAMPLES` that must be evaluated for a Monte-Carlo error,
+#: and of the valid materials drawn that the model must evaluate (failed draws are replaced,
+#: but a model failing on more than a quarter would leave a truncated spread); below either
+#: the linearised error is used and the row says why
 MC_MIN_USABLE = 0.75
 #: draws per wanted sample at most: a draw the Material's checks reject (e.g. ``rho_lp`` above
 #: ``rho_cp`` where ``rho_lp`` is barely determined) is replaced by the next one, sampling the
@@ -144,7 +152,10 @@ class Prediction:
         return self.x is not None
 
     def row(self) -> dict[str, Any]:
-        """A flat table row (a series: its first and last GSH/DEM values, rms and max |z|)."""
+        """A flat table row. A series: ``n_points``, the abscissa's name ``x_name``, its last
+        point's GSH/DEM values and z with that point's abscissa ``x`` and ``values_at = "last
+        point"``, and the rms and max |z| over every point (the points themselves:
+        ``series.csv``)."""
         out: dict[str, Any] = {"run_id": self.run_id, "protocol": self.protocol,
                                "quantity": self.quantity, "units": self.units,
                                "convention": self.convention, "status": self.status,
@@ -153,8 +164,9 @@ class Prediction:
             out["error_method"] = self.error_method
         z = self.z
         if self.is_series:
-            out.update(n_points=len(self.x), x=self.x_name)
+            out.update(n_points=len(self.x), x_name=self.x_name)
             if z is not None:
+                out.update(x=float(self.x[-1]), values_at=LAST_POINT)
                 out.update(gsh=float(self.gsh[-1]), gsh_err=float(self.gsh_err[-1]),
                            dem=float(self.dem[-1]), dem_err=float(self.dem_err[-1]),
                            z=float(z[-1]), z_rms=float(np.sqrt(np.mean(z**2))),
@@ -196,14 +208,22 @@ Errors = tuple[dict[str, np.ndarray], dict[str, dict[str, np.ndarray]], str]
 
 def _linear(fm: FittedMaterial, rhos: list[float], model: Model, base: dict[str, np.ndarray],
             quantities: list[str]) -> Errors:
-    """Variance and deviations per quantity from -+ one standard error of each determined
-    coefficient (a one-sided difference where one side cannot be evaluated; infinite where
-    neither can)."""
+    """Variance and deviations per quantity from -+ one standard error of each primary
+    quantity (:meth:`~comparisons.fitted_material.FittedMaterial.inputs`; a one-sided
+    difference where one side cannot be evaluated; infinite where neither can)."""
+    inputs = fm.inputs()
     var = {q: np.zeros_like(base[q]) for q in quantities}
     dev: dict[str, dict[str, np.ndarray]] = {q: {} for q in quantities}
-    for name in fm.determined:
-        up = _safe(model, lambda name=name: fm.shifted(name, +1.0).material(rhos))
-        dn = _safe(model, lambda name=name: fm.shifted(name, -1.0).material(rhos))
+
+    def at(name: str, sign: float):
+        moved = inputs.at({name: sign})
+        if moved is None:
+            raise PredictionError(f"the fit refuses {name} moved by {sign:+g} sigma")
+        return moved.material(rhos)
+
+    for name in inputs.labels:
+        up = _safe(model, lambda name=name: at(name, +1.0))
+        dn = _safe(model, lambda name=name: at(name, -1.0))
         for q in quantities:
             if isinstance(up, str) and isinstance(dn, str):
                 var[q] = var[q] + np.inf
@@ -215,35 +235,41 @@ def _linear(fm: FittedMaterial, rhos: list[float], model: Model, base: dict[str,
                 d = (up[q] - dn[q]) / 2.0
             dev[q][name] = d
             var[q] = var[q] + d**2
-    return var, dev, (f"{LINEAR}: -+1 sigma central differences of {len(fm.determined)} "
-                      "coefficient(s), taken as independent")
+    return var, dev, (f"{LINEAR}: -+1 sigma central differences of {inputs.what}, taken as "
+                      "independent")
 
 
 def _monte_carlo(fm: FittedMaterial, rhos: list[float], model: Model,
                  base: dict[str, np.ndarray], quantities: list[str], n_samples: int,
                  seed: int) -> Errors | str:
     """Variance (the samples' variance) and deviations per quantity from ``n_samples``
-    accepted draws of the determined coefficients from their independent normal errors
-    (rejection sampling: a draw that breaks the Material's own checks is rejected and the
-    next one taken, at most :data:`MC_MAX_DRAWS` times ``n_samples`` draws); the reason why
-    not where fewer than :data:`MC_MIN_USABLE` of ``n_samples`` are usable."""
-    names = fm.determined
+    evaluated draws of the primary quantities from their independent normal errors
+    (:meth:`~comparisons.fitted_material.FittedMaterial.inputs`). A draw the fit or the
+    Material's checks refuse is rejected and the next one taken (sampling the normal errors
+    truncated to valid materials); one the model cannot evaluate counts as failed and is
+    replaced too; neither counts as a sample. At most :data:`MC_MAX_DRAWS` times
+    ``n_samples`` draws. The reason why not where fewer than :data:`MC_MIN_USABLE` of
+    ``n_samples`` were evaluated, or where more than ``1 - MC_MIN_USABLE`` of the valid
+    materials could not be evaluated (the spread would be that of the part of the
+    coefficients' range the model leaves out)."""
+    inputs = fm.inputs()
+    names = inputs.labels
     draws = np.random.default_rng(seed).standard_normal((MC_MAX_DRAWS * n_samples,
                                                          len(names)))
     samples: dict[str, list[np.ndarray]] = {q: [] for q in quantities}
-    labels, accepted, rejected, failed = [], 0, 0, 0
+    labels, used, rejected, failed = [], 0, 0, 0
     for k, row in enumerate(draws):
-        if accepted == n_samples:
+        if len(labels) == n_samples:
             break
-        vals = dict(fm.values)
-        for name, u in zip(names, row, strict=True):
-            vals[name] = vals[name] + u * fm.errors[name]
+        used += 1
+        moved = inputs.at(dict(zip(names, row, strict=True)))
         try:
-            material = replace(fm, values=vals).material(rhos)
+            if moved is None:
+                raise MaterialError("the fit refuses the draw")
+            material = moved.material(rhos)
         except MaterialError:
             rejected += 1
             continue
-        accepted += 1
         out = _safe(model, lambda material=material: material)
         if isinstance(out, str) or not all(np.all(np.isfinite(out[q])) and
                                            out[q].shape == base[q].shape for q in quantities):
@@ -252,10 +278,10 @@ def _monte_carlo(fm: FittedMaterial, rhos: list[float], model: Model,
         labels.append(f"mc{k}")
         for q in quantities:
             samples[q].append(out[q])
-    counts = (f"{accepted} samples of {len(names)} coefficient(s) (seed {seed}; "
-              f"{rejected} draws rejected by the Material's checks), {failed} of them not "
-              "evaluable")
-    if len(labels) < max(MC_MIN_USABLE * n_samples, 2):
+    n = len(labels)
+    counts = (f"{n} evaluated samples of {inputs.what} (seed {seed}; {used} draws: "
+              f"{rejected} rejected by the material's checks, {failed} not evaluable)")
+    if n < max(MC_MIN_USABLE * n_samples, 2) or failed > (1 - MC_MIN_USABLE) * (n + failed):
         return f"{MONTE_CARLO} not usable: {counts}"
     var, dev = {}, {}
     for q in quantities:
@@ -263,7 +289,7 @@ def _monte_carlo(fm: FittedMaterial, rhos: list[float], model: Model,
         d = (a - a.mean(axis=0)) / np.sqrt(len(a) - 1)
         var[q] = np.sum(d**2, axis=0)
         dev[q] = dict(zip(labels, d, strict=True))
-    return var, dev, f"{MONTE_CARLO}: sample sd of {len(labels)} of {counts}"
+    return var, dev, f"{MONTE_CARLO}: sample sd of {counts}"
 
 
 def evaluate(fm: FittedMaterial, rhos: list[float], model: Model, observed: list[Observed],
@@ -295,7 +321,7 @@ def evaluate(fm: FittedMaterial, rhos: list[float], model: Model, observed: list
                 sensitive[o.quantity].append(name)
     quantities = [o.quantity for o in observed]
     res = _monte_carlo(fm, rhos, model, base, quantities, n_samples, seed) \
-        if errors == MONTE_CARLO and fm.determined else None
+        if errors == MONTE_CARLO and fm.inputs().labels else None
     if res is None or isinstance(res, str):
         var, dev, method = _linear(fm, rhos, model, base, quantities)
         if isinstance(res, str):

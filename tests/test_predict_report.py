@@ -7,6 +7,7 @@ from __future__ import annotations
 import re
 
 import numpy as np
+import pytest
 
 from comparisons.predict_eval import NOT_PREDICTED, PREDICTED, Prediction
 from comparisons.predict_report import markdown, prediction_table
@@ -93,3 +94,51 @@ def test_every_run_plot_shows_its_scalars_clips_the_start_up_and_keeps_its_text_
             assert np.max(mu.gsh) <= hi < 1.5 * np.max(mu.gsh) and lo <= np.min(mu.gsh)
         pyplot().close(fig)
     assert plot_run("s", runs["s"], tmp_path / "s.png").stat().st_size > 0
+
+
+def test_a_quantity_gsh_does_not_predict_is_no_point_on_the_value_axis():
+    """The steady run's T_k is not predicted: the scalar panel draws nothing at its place on
+    the value / DEM axis (a grey cross at 1 read as perfect agreement) but says "not
+    predicted" in the lane at the panel's foot, in axes coordinates; the layout stays clean."""
+    from comparisons.plotstyle import layout_problems, pyplot
+    from comparisons.predict_plots import OFFSET, run_figure
+
+    fig = run_figure("s", _steady("s"))
+    ax = fig.axes[-1]
+    xs = np.concatenate([np.atleast_1d(line.get_xdata()) for line in ax.get_lines()])
+    assert np.any(np.isclose(xs, 1 + OFFSET))         # the GSH of mu_s is drawn
+    assert not np.any(np.isclose(xs, 2 + OFFSET))     # nothing as GSH's T_k
+    (text,) = [t for t in ax.texts if t.get_text() == "not predicted"]
+    assert text.get_position()[0] == 2 + OFFSET
+    assert text.get_transform() == ax.get_xaxis_transform()   # y in axes coordinates
+    assert "not predicted" not in [t.get_text() for t in ax.get_legend().get_texts()]
+    assert layout_problems(fig) == []
+    pyplot().close(fig)
+
+
+def test_a_series_row_says_its_values_are_the_last_point_and_where(tmp_path):
+    """A start-up series' row: gsh/dem/z of its last point, values_at 'last point', the
+    abscissa's name in x_name and the last point's abscissa in x (x held the name); a scalar
+    row leaves them empty; predictions.md says 'last of n: eps_s = ...'."""
+    from comparisons.predict_report import write_predictions
+
+    rng = np.random.default_rng(4)
+    preds = _startup("tr", rng) + _steady("s")
+    table = prediction_table(preds)
+    series = table[(table["run_id"] == "tr") & (table["quantity"] == "mu_s")].iloc[0]
+    p = preds[2]
+    assert series["values_at"] == "last point" and series["x_name"] == "eps_s"
+    assert series["x"] == p.x[-1] and series["gsh"] == p.gsh[-1] and series["dem"] == p.dem[-1]
+    assert series["z"] == p.z[-1] and series["z_rms"] == np.sqrt(np.mean(p.z**2))
+    scalar = table[(table["run_id"] == "s") & (table["quantity"] == "P")].iloc[0]
+    assert all(not isinstance(scalar[c], str) and np.isnan(scalar[c])
+               for c in ("values_at", "x_name", "x"))
+    unscored = table[(table["run_id"] == "s") & (table["quantity"] == "mu_s")].iloc[0]
+    assert unscored["status"] == NO_DEM_ERROR and np.isnan(unscored["x"])
+    write_predictions(preds, [], tmp_path, plots=False)
+    md = (tmp_path / "predictions.md").read_text()
+    assert f"| last of 120: eps_s = {p.x[-1]:.4g} |" in md, md
+    import pandas as pd
+
+    rows = pd.read_csv(tmp_path / "predictions.csv")
+    assert rows.loc[rows["quantity"] == "sigma_s", "x"].iloc[0] == pytest.approx(p.x[-1])
