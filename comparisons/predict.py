@@ -257,8 +257,12 @@ def predict_cessation(fm: FittedMaterial, g: pd.DataFrame,
     obs = [Observed("T_k", "m^2/s^2", "velocity variance per unit mass", tk, tk * rel, t, "t_s"),
            Observed("T_k_ratio", "", ratio_note, tk / tk_ss,
                     tk / tk_ss * math.hypot(rel, tk_ss_rel), t, "t_s")]
-    return _evaluate(fm, [rho], cessation_model(rho, v_s0, t), obs, run_id, "cessation",
-                     errors=ERRORS["cessation"])
+    preds = _evaluate(fm, [rho], cessation_model(rho, v_s0, t), obs, run_id, "cessation",
+                      errors=ERRORS["cessation"])
+    for p in preds:  # the steady T_k's error is in every point of the ratio (claims_stats)
+        if p.quantity == "T_k_ratio":
+            p.info["common_rel_err"] = tk_ss_rel
+    return preds
 
 
 def predict_tapping(g: pd.DataFrame) -> list[Prediction]:

@@ -114,7 +114,8 @@ def test_held_back_runs_of_the_same_material_are_predicted_within_errors(fitted)
     """Truth: runs gsh_model made from the generating material, not fitted."""
     _, out, tables = fitted
     fm = FittedMaterial.from_toml(out / "material.toml")
-    preds = predict_tables(fm, _held(TRUE, "", 10), set(tables["results"]["run_id"]))
+    held = _held(TRUE, "", 10)
+    preds = predict_tables(fm, held, set(tables["results"]["run_id"]))
     got = _by([p for p in preds if not p.is_series])   # h-slow's start-up series: below
     # at the gauge density and a slow rate everything steady is determined by the material
     for q in ("P", "mu_s", "T_k"):
@@ -134,6 +135,11 @@ def test_held_back_runs_of_the_same_material_are_predicted_within_errors(fitted)
         assert series and series[0].status == PREDICTED, key
         z = series[0].z
         assert np.sqrt(np.mean(z**2)) < 2.0, (key, np.sqrt(np.mean(z**2)))
+    # the ratio's normalisation (the steady T_k of the run) is one error common to every
+    # point: it reaches the verdict's chi-square as such (claims_stats.predictions_chi2)
+    ratio = next(x for x in preds if (x.run_id, x.quantity) == ("c", "T_k_ratio"))
+    row = held["results"].set_index("run_id").loc["c"]
+    assert ratio.info["common_rel_err"] == pytest.approx(row["T_k_err"] / row["T_k"])
     assert not any(p.info["in_fit"] for p in preds)
 
 
@@ -592,18 +598,23 @@ def test_a_start_up_is_predicted_from_its_pressure_at_the_start_of_shear():
 
 
 def test_a_barely_determined_rho_lp_still_draws(fitted, tmp_path):
-    """rho_lp = 1325 +- 639 kg/m^3 (48 %, as the review's seed 105), B0 +- 44 %: in a draw the
-    material fit's refusal of relative errors above 50 % would refuse rho_lp moved by -1 sigma
-    (93 %) and 478 of the 512 draws, leaving the Monte-Carlo error unusable and the linearised
-    one infinite, so that even T_k came out not predicted. The draws keep the nominal errors
-    and are not refused for them: everything steady at the gauge density is predicted."""
+    """rho_lp's error at 0.45 of the window rho_cp - rho_lp, just inside the material fit's
+    rule for densities (material_params.resolved_density). The review's seed 105 (rho_lp =
+    1325 +- 639 kg/m^3, then "determined") lost 478 of 512 draws to the fit's error rule and
+    even T_k came out not predicted; that rho_lp is now refused as not determined, and the
+    draws are not refused for their nominal errors (fitted_inputs lifts the rule inside a
+    draw): a rho_lp at the rule's edge still gives every steady quantity at the gauge
+    density, predicted by Monte Carlo."""
     summary, _, _ = fitted
     s = json.loads(json.dumps(summary, default=float))
-    s["compaction"][0].update(phi_lp=0.53, phi_lp_err=0.2556)
+    tap = s["compaction"][0]
+    tap.update(phi_lp_err=0.45 * (tap["phi_cp"] - tap["phi_lp"]), phi_lp_lo=None,
+               phi_lp_hi=None)
     write_material(s, RHO_P, tmp_path)
     (tmp_path / "fits.json").write_text(json.dumps(s))
     fm = FittedMaterial.from_toml(tmp_path / "material.toml", rho_p=RHO_P)
-    assert fm.errors["rho_lp"] / fm.values["rho_lp"] > 0.45 and "B0" in fm.values
+    window = fm.values["rho_cp"] - fm.values["rho_lp"]
+    assert fm.errors["rho_lp"] > 0.4 * window and "B0" in fm.values
     got = _scalars(predict_tables(fm, {"results": _held(TRUE, "", 10)["results"]}))
     for q in ("P", "mu_s", "T_k"):
         p = got[("h-slow", q)]
