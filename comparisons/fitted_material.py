@@ -80,6 +80,16 @@ _NEEDS_MORE = {"b0": "steady shear at >= 3 densities (the shape of b(rho), eq. 2
                "B_over_A": "a run that separates shear from compressional stiffness"}
 
 
+#: undetermined coefficients whose placeholder (Material.default()'s) may lie orders of
+#: magnitude from the truth, so that x0.5 / x2 about it can miss a quantity's dependence on
+#: them: the demo's start-up sigma_s came out "predicted" at 29 Pa against the DEM's 6386 Pa
+#: (z 16), the placeholder Delta_c = 1e-4 with the anchored B0 = 3.6e4 Pa making the elastic
+#: stress vanish, so that halving or doubling Delta_c moved nothing; they are also moved by
+#: :data:`WIDE_FACTORS`
+WIDE = ("Delta_c", "lam", "lam1", "R_T", "eta1", "xi_T")
+WIDE_FACTORS = (0.01, 100.0)
+
+
 class FittedMaterialError(ValueError):
     """A file that is not a fitted material, or one that lacks what the predictions need."""
 
@@ -285,9 +295,10 @@ class FittedMaterial:
 
     def variants(self) -> Iterator[tuple[str, dict[str, float]]]:
         """``(name, scale)`` for each undetermined coefficient and alternative (x0.5, x2;
-        ``B0``: none where anchored, x0.1 and x10 where only scaled by the transients)."""
+        the scale coefficients of :data:`WIDE` also x0.01 and x100; ``B0``: none where
+        anchored, x0.1 and x10 where only scaled by the transients)."""
         for name in self.undetermined:
-            factors = (0.5, 2.0)
+            factors = (0.5, 2.0) + (WIDE_FACTORS if name in WIDE else ())
             if name == "B0":
                 factors = {"anchored": (), "scale": (0.1, 10.0)}.get(self.b0_mode(), factors)
             for factor in factors:

@@ -433,6 +433,40 @@ def test_a_quantity_led_by_a_far_placeholder_is_not_predicted(fitted):
 
 
 
+def test_a_placeholder_that_silences_a_term_is_moved_far_enough_to_show_it(monkeypatch):
+    """The 2026-12-16 demo's wall material after the review: B0 = 3.6e4 Pa (anchored by the
+    transients' B), eta1 = 0.456 Pa s^2, lam1 = 1.46, rho_lp, rho_cp from tapping; Delta_c,
+    lam, R_T undetermined. Material.default()'s Delta_c = 1e-4 then makes the elastic stress
+    (B Delta^1.5 ~ 0.04 Pa) vanish against the viscous one, so halving or doubling it moved
+    the start-up sigma_s by nothing: 'predicted' at 29 Pa against the DEM's 6386 Pa (z 16).
+    Moved by x0.01 and x100 too (fitted_material.WIDE), sigma_s is not predicted, naming
+    Delta_c or lam; without those factors it is 'predicted'."""
+    from comparisons import fitted_material
+
+    values = {"rho_cp": 1565.08, "rho_lp": 1525.91, "B_over_A": 5.0 / 3.0, "lam1": 1.46,
+              "eta1": 0.456, "B0": 3.6e4}
+    errors = {"rho_cp": 0.29, "rho_lp": 5.5, "lam1": 0.46, "eta1": 0.059, "B0": 1.8e4}
+    fm = FittedMaterial.from_values(values, errors, rho_p=2500.0, rho_ref=1511.9)
+    # the held-out run's start-up as the demo sampled it: 107 snapshots to eps_s = 7.9 at a
+    # bulk 11.3 /s, P ~ 9500 Pa and sigma_s ~ 6400 Pa with 4-6 % scatter
+    rng = np.random.default_rng(4)
+    strain = np.linspace(0.0, 7.92 * np.sqrt(2.0), 107)
+    g = pd.DataFrame({"run_id": "h", "phi": 0.609, "shear_rate_measured": 11.3,
+                      "strain": strain, "P": 9500.0 * (1 + 0.05 * rng.normal(size=107)),
+                      "sigma_s": 6400.0 * (1 + 0.06 * rng.normal(size=107)),
+                      "youngs_modulus": 1e7})
+
+    def sigma_s():
+        return next(p for p in predict_tables(fm, {"transients": g}) if p.quantity ==
+                    "sigma_s" and p.protocol.startswith("start-up"))
+
+    got = sigma_s()
+    assert got.status == NOT_PREDICTED, (got.status, got.reason)
+    assert "Delta_c" in got.reason or "lam" in got.reason, got.reason
+    monkeypatch.setattr(fitted_material, "WIDE", ())
+    assert sigma_s().status == PREDICTED
+
+
 def test_a_material_of_another_flow_is_refused(tmp_path):
     """A material fitted between walls is not applied to Lees-Edwards runs (the results.csv
     beside it names the flow it was fitted on)."""
