@@ -66,6 +66,12 @@ SENSITIVITY = 0.1
 #: quantity is small (e.g. ``lam`` far above any fitted value, making ``mu_s`` ~ 1e-4) still
 #: controls it, however little it moves in absolute terms
 ELASTICITY = 0.05
+#: for the x0.01 / x100 variants (:data:`comparisons.fitted_material.WIDE_FACTORS`) the
+#: absolute criterion is a move beyond the DEM error itself: they exist to find a term a
+#: placeholder silenced (the relative criterion finds it), not the 0.1-sigma drift that any
+#: coefficient moved a hundredfold may cause (R_T x0.01 moves mu_s at the gauge density by
+#: 0.2 DEM errors through the T_g pressure, b(rho_ref) = eta1 / (R_T rho_ref))
+WIDE_SENSITIVITY = 1.0
 PREDICTED, NOT_PREDICTED = "predicted", "not predicted"
 #: ``values_at`` of a series' row: its GSH/DEM values and z are those of its last point
 LAST_POINT = "last point"
@@ -187,16 +193,18 @@ def _safe(model: Model, material_factory: Callable[[], Any]) -> dict[str, np.nda
     return {k: np.atleast_1d(np.asarray(v, dtype=float)) for k, v in out.items()}
 
 
-def _moves(alt: np.ndarray, base: np.ndarray, dem_err: np.ndarray, step: float) -> bool:
-    """Whether a variant moved the prediction: by more than :data:`SENSITIVITY` of the DEM
-    error, or (relatively) by more than :data:`ELASTICITY` of the coefficient's log-change
-    ``step``.
+def _moves(alt: np.ndarray, base: np.ndarray, dem_err: np.ndarray, step: float,
+           sensitivity: float | None = None) -> bool:
+    """Whether a variant moved the prediction: by more than ``sensitivity`` (default
+    :data:`SENSITIVITY`) of the DEM error, or (relatively) by more than :data:`ELASTICITY` of
+    the coefficient's log-change ``step``.
 
     >>> b = np.array([5e-5]); e = np.array([0.004])
     >>> _moves(2 * b, b, e, np.log(2)), _moves(b * (1 + 1e-4), b, e, np.log(2))
     (True, False)
     """
-    absolute = np.abs(alt - base) > SENSITIVITY * dem_err
+    absolute = np.abs(alt - base) > (SENSITIVITY if sensitivity is None else sensitivity) \
+        * dem_err
     with np.errstate(divide="ignore", invalid="ignore"):
         relative = np.abs(np.log(np.abs(alt) / np.abs(base))) > ELASTICITY * step
     relative = relative & np.isfinite(np.log(np.abs(base)))
@@ -314,9 +322,14 @@ def evaluate(fm: FittedMaterial, rhos: list[float], model: Model, observed: list
     for name, scale in fm.variants():
         alt = _safe(model, lambda scale=scale: fm.material(rhos, scale))
         step = abs(np.log(max(scale.values())) if scale else 0.0) or np.log(2.0)
+        # the x0.01 / x100 variants (fitted_material.WIDE) look for a term a placeholder
+        # silenced, which moves the quantity by a factor; a move within the DEM error there
+        # is a weak dependence, as any coefficient moved a hundredfold may show
+        wide = step > np.log(10.0)
         for o in observed:
             moved = isinstance(alt, str) or _moves(alt[o.quantity], base[o.quantity],
-                                                   o.dem_err, step)
+                                                   o.dem_err, step,
+                                                   WIDE_SENSITIVITY if wide else None)
             if moved and name not in sensitive[o.quantity]:
                 sensitive[o.quantity].append(name)
     quantities = [o.quantity for o in observed]
