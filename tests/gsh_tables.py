@@ -107,3 +107,13 @@ class NoPlots:
 
     def __getattr__(self, name):
         return lambda *args, **kwargs: None
+
+
+def ar1_noise(rng: np.random.Generator, n: int, r: float = 0.8) -> np.ndarray:
+    """Unit-variance AR(1) noise of lag-1 correlation ``r`` (correlation time (1 + r)/(1 - r)
+    snapshots): DEM snapshot noise is correlated along the strain, white noise is not."""
+    e = np.empty(n)
+    e[0] = rng.normal()
+    for i in range(1, n):
+        e[i] = r * e[i - 1] + np.sqrt(1.0 - r * r) * rng.normal()
+    return e

@@ -157,21 +157,15 @@ def test_a_3b6_goodness_of_fit_on_correlated_noise_cannot_decide():
     with AR(1) noise (rho = 0.8) is flagged: p is None, the claim undecided, not failed.
     The white-noise side (the threshold's calibration): of 400 seeded white series of 60
     points, at most 1.5 % exceed WHITE_RATIO_MAX (0.27 % expected at 3 sigma)."""
+    from gsh_tables import ar1_noise
+
     from comparisons.transients import WHITE_RATIO_MAX, noise_whiteness
 
     g = transient_table(TRUE, "tr", 0.3, 0.0, 3)
     eps = g["strain"].to_numpy() / np.sqrt(2.0)
     rng = np.random.default_rng(11)
-
-    def ar1(n: int) -> np.ndarray:
-        e = np.empty(n)
-        e[0] = rng.normal()
-        for i in range(1, n):
-            e[i] = 0.8 * e[i - 1] + 0.6 * rng.normal()
-        return e
-
-    P = g["P"].to_numpy() * (1 + 0.01 * ar1(len(eps)))
-    S = g["sigma_s"].to_numpy() * (1 + 0.01 * ar1(len(eps)))
+    P = g["P"].to_numpy() * (1 + 0.01 * ar1_noise(rng, len(eps)))
+    S = g["sigma_s"].to_numpy() * (1 + 0.01 * ar1_noise(rng, len(eps)))
     gof = fit_transient_gsh(eps, P, S, intervals=False).report["gof"]
     assert gof["p"] is None and "correlated" in gof["undecidable"], gof
     assert max(gof["whiteness"]) > WHITE_RATIO_MAX

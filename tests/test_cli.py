@@ -107,28 +107,37 @@ def test_the_command_line_starts_without_the_heavy_libraries():
     assert out.stdout.strip() == "[]", out.stdout
 
 
-def test_an_unreachable_scheduler_is_one_line_within_seconds(in_tmp, capsys):
-    """``--scheduler`` with nothing listening: exit 2, one line naming the address, before the
-    sweep is planned (nothing is written under --runs but the folder), at once (the refused
-    connection is seen before Dask's client would retry until its timeout)."""
-    import socket
+def _sweep_on_scheduler(port: int, capsys) -> tuple[int, list[str], float]:
+    """``workbench sweep ci --scheduler tcp://127.0.0.1:PORT``: exit code, stderr lines and
+    the seconds it took."""
     import time
 
     from workbench.cli import main
-    from workbench.pipeline.executors import CONNECT_TIMEOUT_S
 
-    with socket.socket() as s:  # a port nothing listens on
-        s.bind(("127.0.0.1", 0))
-        port = s.getsockname()[1]
     t = time.monotonic()
     rc = main(["sweep", "ci", "--runs", "r", "--scheduler", f"tcp://127.0.0.1:{port}"])
     elapsed = time.monotonic() - t
     err = capsys.readouterr().err.strip().splitlines()
     assert rc == 2 and len(err) == 1 and f"127.0.0.1:{port}" in err[0], err
-    assert "no Dask scheduler answered" in err[0] and "refused" in err[0], err
-    assert "Traceback" not in err[0]
+    assert "no Dask scheduler answered" in err[0] and "Traceback" not in err[0], err
+    assert list(Path("r").iterdir()) == []  # refused before the sweep is planned
+    return rc, err, elapsed
+
+
+def test_an_unreachable_scheduler_is_one_line_within_seconds(in_tmp, capsys):
+    """``--scheduler`` with nothing listening: exit 2, one line naming the address, before the
+    sweep is planned (nothing is written under --runs but the folder), at once (the refused
+    connection is seen before Dask's client would retry until its timeout)."""
+    import socket
+
+    from workbench.pipeline.executors import CONNECT_TIMEOUT_S
+
+    with socket.socket() as s:  # a port nothing listens on
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    _, err, elapsed = _sweep_on_scheduler(port, capsys)
+    assert "refused" in err[0], err
     assert CONNECT_TIMEOUT_S <= 10 and elapsed < 5.0, elapsed
-    assert list(Path("r").iterdir()) == []
 
 
 def test_a_silent_scheduler_is_one_line_after_the_connect_timeout(in_tmp, capsys, monkeypatch):
@@ -137,24 +146,16 @@ def test_a_silent_scheduler_is_one_line_after_the_connect_timeout(in_tmp, capsys
     waits for ever there (its ``timeout`` notwithstanding); the executor's probe waits for the
     scheduler's greeting instead."""
     import socket
-    import time
 
-    from workbench.cli import main
     from workbench.pipeline import executors
 
     monkeypatch.setattr(executors, "CONNECT_TIMEOUT_S", 1.0)
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
         s.listen(8)  # the kernel completes the handshake; nobody answers Dask's hello
-        port = s.getsockname()[1]
-        t = time.monotonic()
-        rc = main(["sweep", "ci", "--runs", "r", "--scheduler", f"tcp://127.0.0.1:{port}"])
-        elapsed = time.monotonic() - t
-    err = capsys.readouterr().err.strip().splitlines()
-    assert rc == 2 and len(err) == 1 and f"127.0.0.1:{port}" in err[0], err
-    assert "no Dask scheduler answered within 1 s" in err[0] and "Traceback" not in err[0]
+        _, err, elapsed = _sweep_on_scheduler(s.getsockname()[1], capsys)
+    assert "within 1 s" in err[0], err
     assert elapsed < 1.0 + 8.0, elapsed
-    assert list(Path("r").iterdir()) == []
 
 
 def test_the_readme_reference_is_the_parsers_help():

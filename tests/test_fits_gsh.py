@@ -176,6 +176,18 @@ def test_cooling_exponent_recovered_with_multiplicative_noise():
     assert np.mean(hits) >= 0.9
 
 
+def _gsh_transient():
+    """A start-up transient integrated by gsh_model (shear from rest at v_s = 1/s, rho =
+    1500, Delta from 0.3 Delta_c, 120 snapshots): the material, its critical state, the run."""
+    m = Material.default().replace(B0=1e6, lam=60.0, lam1=15.0, Delta_c=0.05)
+    cs = critical_state(m, 1500.0)
+    t_end = 8 / (m.lam1 * cs.f)
+    res = simulate_homogeneous(m, protocols.shear_rate(1.0), t_end,
+                               {"T_g": cs.f, "u_s": 0.0, "Delta": 0.3 * cs.Delta_c,
+                                "rho": 1500.0}, rtol=1e-10, t_eval=np.linspace(0, t_end, 120))
+    return m, cs, res
+
+
 def test_3b6_limits_and_recovery():
     # eq. 2b-2b at the end points: isotropic start (sigma_s = 0), critical end, u_c = 1/L
     B, dc, L = 1e7, 2e-3, 1e3
@@ -192,12 +204,7 @@ def test_3b6_limits_and_recovery():
     # (30 resolve 90 % from 95 % poorly: this seed's first 30 miss Delta_c 4 times, while 200
     # trials of another seed cover 94.5-100 %, Delta_c 97.5 %, B 97 %); Delta_0/Delta_c
     # (fixed by the first few, small stresses) is not asserted
-    m = Material.default().replace(B0=1e6, lam=60.0, lam1=15.0, Delta_c=0.05)
-    cs = critical_state(m, 1500.0)
-    t_end = 8 / (m.lam1 * cs.f)
-    res = simulate_homogeneous(m, protocols.shear_rate(1.0), t_end,
-                               {"T_g": cs.f, "u_s": 0.0, "Delta": 0.3 * cs.Delta_c,
-                                "rho": 1500.0}, rtol=1e-10, t_eval=np.linspace(0, t_end, 120))
+    m, cs, res = _gsh_transient()
     truth = {"Delta_c": cs.Delta_c, "u_c": cs.u_c, "B": m.B(1500.0),
              "lambda1_f": m.lam1 * cs.f, "lambda_f": m.lam * cs.f,
              "strain_ratio": cs.u_c / cs.Delta_c}
@@ -222,26 +229,15 @@ def test_3b6_errors_cover_under_correlated_snapshot_noise():
     120 points) over 40 seeded trials: lambda1 f, the best-determined rate, is covered at
     2 sigma in >= 90 % (measured 98 % over 60 trials; 45 % with the white-noise errors, i.e.
     the errors divided back by sqrt(tau)); the estimated tau is near the AR(1) one (9)."""
-    m = Material.default().replace(B0=1e6, lam=60.0, lam1=15.0, Delta_c=0.05)
-    cs = critical_state(m, 1500.0)
-    t_end = 8 / (m.lam1 * cs.f)
-    res = simulate_homogeneous(m, protocols.shear_rate(1.0), t_end,
-                               {"T_g": cs.f, "u_s": 0.0, "Delta": 0.3 * cs.Delta_c,
-                                "rho": 1500.0}, rtol=1e-10, t_eval=np.linspace(0, t_end, 120))
+    m, cs, res = _gsh_transient()
     truth = m.lam1 * cs.f
+    from gsh_tables import ar1_noise
+
     rng = np.random.default_rng(100)
-
-    def ar1(n: int) -> np.ndarray:
-        e = np.empty(n)
-        e[0] = rng.normal()
-        for i in range(1, n):
-            e[i] = 0.8 * e[i - 1] + 0.6 * rng.normal()
-        return e
-
     hit, hit_white, taus = [], [], []
     for _ in range(40):
-        pn = res.P * (1 + 0.01 * ar1(res.t.size))
-        sn = res.sigma_s * (1 + 0.01 * ar1(res.t.size))
+        pn = res.P * (1 + 0.01 * ar1_noise(rng, res.t.size))
+        sn = res.sigma_s * (1 + 0.01 * ar1_noise(rng, res.t.size))
         r = fit_transient_gsh(res.t, pn, sn, m.B_over_A, intervals=False)
         z = abs(r.params["lambda1_f"] - truth) / r.errors["lambda1_f"]
         tau = max(r.report["noise_tau"])
