@@ -172,3 +172,22 @@ def test_the_readme_reference_is_the_parsers_help():
         reference.reference_markdown()), "README's command-line reference: make cli-reference"
     for name in reference.subcommands(build_parser()):
         assert f"$ workbench {name} --help" in section
+
+
+def test_every_subcommand_argument_has_a_help_string():
+    """Each option and positional of each subcommand says what it is (argparse's ``help``),
+    the ``-h`` that argparse adds aside."""
+    import argparse
+
+    from workbench.cli.main import build_parser
+
+    parser = build_parser()
+    (subs,) = [a for a in parser._actions if isinstance(a, argparse._SubParsersAction)]
+    missing = [f"{name} {'/'.join(a.option_strings) or a.dest}"
+               for name, sub in subs.choices.items() for a in sub._actions
+               if not isinstance(a, argparse._HelpAction) and not (a.help or "").strip()]
+    missing += [f"workbench {'/'.join(a.option_strings)}" for a in parser._actions
+                if not isinstance(a, (argparse._HelpAction, argparse._SubParsersAction))
+                and not (a.help or "").strip()]
+    assert len(subs.choices) >= 10
+    assert missing == []

@@ -451,3 +451,56 @@ def test_a_closed_stdout_changes_no_exit_code(tmp_path):
             code, err = _closed_stdout(*args, cwd=tmp_path)
             assert code == expect, (args, code, err)
             assert "Traceback" not in err and "pipe" not in err, (args, err)
+
+
+@pytest.mark.parametrize("jobs", [1, 2])
+def test_the_progress_bar_counts_running_jobs_truthfully(toy, tmp_path, monkeypatch, jobs):
+    """The bar's ``running=`` is the number of jobs started and not yet back: the workers'
+    count while more jobs wait than there are workers, then what is left, and 0 at the end
+    (it once counted every job not yet done, running or not). The reference is the number of
+    records still outstanding after each one returns."""
+    from workbench.pipeline import run as pipeline_run
+    from workbench.pipeline import run_sweep, sweep_from_mapping
+
+    shown: list[dict] = []
+
+    class Bar:
+        def __init__(self, *a, **k):
+            pass
+
+        def set_postfix(self, **k):
+            shown.append(k)
+
+        def update(self, n):
+            pass
+
+        def close(self):
+            pass
+
+    monkeypatch.setattr(pipeline_run, "tqdm", Bar)
+    raw = {"sweep": {"name": f"bar{jobs}"}, "base": "toy-preset",
+           "grid": {"protocol.value": [1.0, 2.0, 3.0, 4.0, 5.0]}}
+    out = run_sweep(sweep_from_mapping(raw), runs=tmp_path / "runs", jobs=jobs, progress=True,
+                    fit=False)
+    assert out["jobs_failed"] == 0
+    running = [k["running"] for k in shown]
+    assert running == [min(jobs, 5 - done) for done in range(6)]
+    assert shown[-1]["finished"] == 5
+
+
+@pytest.mark.parametrize("quiet", [False, True])
+def test_engine_warnings_reach_the_console_and_the_summary(toy, tmp_path, capsys, quiet):
+    """A WARNING line the engine prints (the fake engine prints one for value 7) is shown on
+    stderr, naming the scene and engine, and kept in summary.json; ``-q`` silences the console,
+    never the summary."""
+    args = (["-q"] if quiet else []) + ["run", "toy-preset", "--set", "protocol.value=7",
+                                        "--runs", str(tmp_path / "runs")]
+    assert main(args) == 0
+    err = capsys.readouterr().err
+    warning = "WARNING: Contact model 'fake' is not tested (../fake.cpp:7)"
+    assert (warning in err) is not quiet
+    if not quiet:
+        line = next(ln for ln in err.splitlines() if warning in ln)
+        assert "toy" in line and "LIGGGHTS" in line
+    (job,) = (tmp_path / "runs").glob("toy-preset-*")
+    assert warning in json.loads((job / "summary.json").read_text())["warnings"]

@@ -31,6 +31,8 @@ value = float(re.search(r"^# value (\\S+)", deck, re.M).group(1))
 steps = int(re.search(r"^run (\\d+)", deck, re.M).group(1))
 pause = 0.0 if relaunch else float((re.search(r"^sleep (\\S+)", deck, re.M) or [0, 0])[1])
 print("LIGGGHTS (Version LIGGGHTS-PUBLIC 3.8.0, compiled fake)", flush=True)
+if value == 7.0:
+    print("WARNING: Contact model 'fake' is not tested (../fake.cpp:7)", flush=True)
 if re.search(r"^prepare", deck, re.M):
     open("prep.restart.tmp", "w").write(f"packing {value}\\n" * 200)
     os.replace("prep.restart.tmp", "prep.restart")

@@ -16,7 +16,8 @@ from .fields import Refusal
 
 NAME_RULE = ("1 to 64 characters: letters, digits and '.', '_', '-', starting with a letter or "
              "a digit")
-_NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9._-]{0,63}")
+NAME_PATTERN = r"[A-Za-z0-9][A-Za-z0-9._-]{0,63}"  # and no '..' (checked apart)
+_NAME = re.compile(NAME_PATTERN)
 
 
 def name_problem(name: object) -> str | None:

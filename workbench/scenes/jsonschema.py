@@ -17,7 +17,7 @@ from __future__ import annotations
 from typing import Any
 
 from workbench.core.fields import NUM, Field
-from workbench.core.names import NAME_RULE
+from workbench.core.names import NAME_PATTERN
 from workbench.kinds import all_kinds
 
 from .schema import KIND_DEPENDENT, SECTIONS, SHARED
@@ -67,8 +67,7 @@ def scene_json_schema() -> dict[str, Any]:
         else:
             props[section] = _table(SHARED[section])
     props["scene"]["properties"]["kind"]["enum"] = [k.name for k in kinds]
-    props["scene"]["properties"]["name"]["pattern"] = r"^[A-Za-z0-9][A-Za-z0-9._-]{0,63}$"
-    props["scene"]["properties"]["name"]["description"] += f" ({NAME_RULE})"
+    props["scene"]["properties"]["name"]["pattern"] = f"^{NAME_PATTERN}$"
     props["scene"]["required"] = ["kind"]
     return {
         "$schema": "https://json-schema.org/draft/2020-12/schema",
