@@ -202,7 +202,8 @@ def density_independent(summary: dict | None) -> dict[str, str]:
 def approach_3b6(summary: dict | None, fm: Any, preds: list[Prediction]) -> dict[str, str]:
     """eq. 3b-6: each fitted transient's residuals against its noise model (the fit's
     goodness of fit, :func:`comparisons.transients.goodness_of_fit`: one inconsistent fit
-    fails the claim, one whose snapshot noise is not white cannot decide); lambda f and
+    fails the claim, one where misfit and correlated noise cannot be told apart cannot
+    decide); lambda f and
     lambda1 f per fitted transient (one material constant?);
     the material's u_c/Delta_c against the convexity limit sqrt(2 B/A); the held-out
     transients' sigma_s/P(eps_s) (chi-square)."""

@@ -89,7 +89,13 @@ def mu_ihat_vs_mu_i(summary: dict | None, train: pd.DataFrame | None,
     :data:`NOISE`; compared by AIC there and by the chi-square of the same held-out runs (at
     a fitted phi, where ``I_hat`` is defined); ``left_out``: the ids of held-out runs given
     without the errors to weigh by (named, not counted)."""
-    from .rheology import fit_mu_hat, fit_mu_I_on_mu_s, fit_per_phi
+    from .rheology import (
+        fit_mu_hat,
+        fit_mu_I_on_mu_s,
+        fit_per_phi,
+        mu_hat_covariance,
+        shared_within_phi,
+    )
 
     if train is None or len(train) < 4:
         h = ((summary or {}).get("rheology") or {}).get("mu_hat") or {}
@@ -114,7 +120,7 @@ def mu_ihat_vs_mu_i(summary: dict | None, train: pd.DataFrame | None,
             f"gsh-mu in I_hat {fit_g.text()}, AIC {gsh.aic:.1f}; mu(I) {fit_m.text()}, AIC "
             f"{mui.aic:.1f} (AIC: {dict(model='gsh-mu', peer='mu(I)', tie='no')[by_aic]} "
             "decisive preference)")
-    e_p = {r["phi"]: r["pressure"].params["e_p"] for r in per
+    e_p = {r["phi"]: (r["pressure"].params["e_p"], r["pressure"].errors["e_p"]) for r in per
            if isinstance(r["pressure"], FitResult)}
     at = _at_fitted_phi(held, list(e_p))
     g = held[~np.isnan(at)] if len(held) else held
@@ -129,8 +135,13 @@ def mu_ihat_vs_mu_i(summary: dict | None, train: pd.DataFrame | None,
                      "held-out steady shear runs (held_out = true) at a fitted phi"
                      if not left_out or n_off else _left_out(left_out))
     y, ye, v = (g[c].to_numpy(float) for c in ("mu_s", "mu_s_err", "v_s"))
-    i_hat = np.array([e_p[phi] for phi in at[~np.isnan(at)]]) * v**2 / g["P"].to_numpy(float)
-    held_g = law_chi2(gsh, gsh_mu_of_Ihat, i_hat, y, ye)
+    phis = at[~np.isnan(at)]
+    i_hat = np.array([e_p[phi][0] for phi in phis]) * v**2 / g["P"].to_numpy(float)
+    rel = np.array([e_p[phi][1] / e_p[phi][0] for phi in phis])
+    cov_rel = shared_within_phi(phis, rel)
+    # e_p's error reaches the held-out I_hat as it reached the fitted ones (fit_mu_hat)
+    held_g = laws_chi2([(gsh, gsh_mu_of_Ihat, i_hat)], y, mu_hat_covariance(
+        i_hat, cov_rel, ye, gsh.params["mu1"], gsh.params["mu2"]))
     held_m = law_chi2(mui, mu_of_I, g["I"].to_numpy(float), y, ye)
     status = mu_status(fit_g, held_g, held_m, by_aic)
     verdict = (f"{base}; predictive on the same {len(g)} held-out run(s) (I = "

@@ -72,8 +72,21 @@ class FitResult:
 def fit(model: Callable, x, y, yerr, p0: Sequence[float], names: Sequence[str],
         bounds: tuple[Sequence[float], Sequence[float]] | None = None,
         absolute_sigma: bool | str = True, label: str | None = None,
-        max_nfev: int = 20000) -> FitResult:
-    """Fit ``model(x, *p)`` to ``y +- yerr``; see the module docstring."""
+        max_nfev: int = 20000, ycov: np.ndarray | None = None) -> FitResult:
+    """Fit ``model(x, *p)`` to ``y +- yerr``; see the module docstring.
+
+    ``ycov``: the full covariance of ``y`` (generalised least squares; its diagonal replaces
+    ``yerr**2``): the residuals are whitened by its Cholesky factor, the chi-square is
+    ``r^T C^-1 r`` and the AIC/BIC carry ``ln det C - sum ln yerr^2`` (the Gaussian
+    likelihood's normalisation against the diagonal errors), so that a fit whose errors were
+    widened by a correlated term is compared fairly with one on ``yerr`` alone.
+
+    >>> x = np.arange(4.0); c = np.diag([0.01] * 4) + 0.03  # a common error of 0.17
+    >>> r = fit(lambda x, a: a + 0 * x, x, np.full(4, 1.0), np.full(4, 0.1), p0=[0.0],
+    ...         names=["a"], ycov=c)
+    >>> round(r.params["a"], 6), round(r.errors["a"], 4)   # sqrt(0.01/4 + 0.03)
+    (1.0, 0.1803)
+    """
     x = np.asarray(x, dtype=float)
     y = np.asarray(y, dtype=float)
     yerr = np.asarray(yerr, dtype=float)
@@ -84,12 +97,28 @@ def fit(model: Callable, x, y, yerr, p0: Sequence[float], names: Sequence[str],
     else:
         x = x[:, ok]
     y, yerr = y[ok], yerr[ok]
+    whiten = None
+    logdet = 0.0
+    if ycov is not None:
+        c = np.asarray(ycov, dtype=float)[np.ix_(ok, ok)]
+        try:
+            chol = np.linalg.cholesky(c)
+        except np.linalg.LinAlgError as exc:
+            raise FitError(f"{label or 'fit'}: the covariance of y is not positive "
+                           "definite") from exc
+        yerr = np.sqrt(np.diag(c))
+        logdet = 2 * float(np.sum(np.log(np.diag(chol)))) - float(np.sum(np.log(yerr**2)))
+
+        def whiten(r):
+            return np.linalg.solve(chol, r)
     k = len(p0)
     if len(y) <= k:
         raise FitError(f"{label or 'fit'}: {len(y)} usable points for {k} parameters")
     lo, hi = bounds if bounds is not None else ([-np.inf] * k, [np.inf] * k)
 
     def residuals(p):
+        if whiten is not None:
+            return whiten(y - model(x, *p))
         return (y - model(x, *p)) / yerr
 
     sol = least_squares(residuals, np.asarray(p0, dtype=float), bounds=(lo, hi),
@@ -113,14 +142,17 @@ def fit(model: Callable, x, y, yerr, p0: Sequence[float], names: Sequence[str],
         raise FitError(f"{label or 'fit'}: undefined standard errors")
     n = len(y)
     # Gaussian likelihood with the given errors: -2 ln L = chi2 + const
-    aic = chi2 + 2 * k
-    bic = chi2 + k * math.log(n)
+    aic = chi2 + logdet + 2 * k
+    bic = chi2 + logdet + k * math.log(n)
     at_bound = [nm for nm, v, a, b in zip(names, sol.x, lo, hi, strict=True)
                 if np.isclose(v, a) or np.isclose(v, b)]
     report = {"message": sol.message, "nfev": int(sol.nfev), "cost": float(sol.cost),
               "residuals": [float(v) for v in sol.fun],  # (y - model) / yerr per point
               "at_bound": at_bound, "p0": list(map(float, p0)), "absolute_sigma":
               absolute_sigma}
+    if ycov is not None:
+        report["residuals_whitened"] = True
+        report["logdet_over_diagonal"] = logdet
     return FitResult(label or getattr(model, "__name__", "model"),
                      dict(zip(names, map(float, sol.x), strict=True)),
                      dict(zip(names, map(float, err), strict=True)), n, chi2, chi2 / dof,

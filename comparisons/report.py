@@ -215,11 +215,11 @@ def _transients(tr: pd.DataFrame, df: pd.DataFrame | None, out: Path, reports: d
          "B_over_E": r["fit"].report["B_over_E"] if isinstance(r["fit"], FitResult) else None,
          "B_over_A": r["fit"].report["B_over_A"] if isinstance(r["fit"], FitResult) else None,
          # the residuals against the fit's noise model (transients.goodness_of_fit): F per
-         # series (P, sigma_s), its p-value (None where the noise is not white: whiteness,
-         # undecidable say so)
+         # series (P, sigma_s), its p-value (None where the tail noise is so correlated that
+         # too few effective degrees of freedom are left: undecidable says so)
          **{f"gof_{k}": (r["fit"].report["gof"][k] if isinstance(r["fit"], FitResult)
                          and "gof" in r["fit"].report else None)
-            for k in ("F", "p", "whiteness", "undecidable")},
+            for k in ("F", "p", "tail_correlation", "undecidable")},
          **{f"{k}_{end}": (r["fit"].intervals[k][i] if isinstance(r["fit"], FitResult)
                            and k in r["fit"].intervals else None)
             for k in ("B", "Delta_c") for i, end in enumerate(("lo", "hi"))}}

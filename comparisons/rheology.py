@@ -175,28 +175,85 @@ def density_independence(per_phi: list[dict[str, object]], name: str) -> dict[st
             "independent": p > 0.05}
 
 
+def i_hat_of_runs(df: pd.DataFrame, per_phi: list[dict[str, object]], decimals: int = 2
+                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``(selected, I_hat, cov_rel)`` of the runs at a phi with an eq.-27 pressure fit:
+    ``I_hat = e_p(phi) v_s^2 / P`` and the covariance of ``ln I_hat`` that ``e_p``'s fitted
+    error carries, ``var(e_p)/e_p^2`` shared by every run of that phi (the DEM errors of
+    ``v_s`` and ``P`` are left out: 0.1-1 % against e_p's ~5-10 %)."""
+    e_p = {r["phi"]: (r["pressure"].params["e_p"], r["pressure"].errors["e_p"])
+           for r in per_phi if isinstance(r["pressure"], FitResult)}
+    key = _phi_key(df, decimals)
+    sel = key.isin(list(e_p)).to_numpy()
+    keys = key[sel].to_numpy()
+    g = df[sel]
+    ep = np.array([e_p[k][0] for k in keys])
+    rel = np.array([e_p[k][1] / e_p[k][0] if e_p[k][0] > 0 else np.inf for k in keys])
+    i_hat = ep * g["v_s"].to_numpy(float) ** 2 / g["P"].to_numpy(float)
+    return sel, i_hat, shared_within_phi(keys, rel)
+
+
+def shared_within_phi(keys: np.ndarray, rel: np.ndarray) -> np.ndarray:
+    """The covariance of an error ``rel`` that one fit per phi gives all its runs alike:
+    ``rel_i rel_j`` where runs i and j share a phi key, else 0.
+
+    >>> shared_within_phi(np.array([0.6, 0.6, 0.62]), np.array([0.1, 0.1, 0.2])).round(6).tolist()
+    [[0.01, 0.01, 0.0], [0.01, 0.01, 0.0], [0.0, 0.0, 0.04]]
+    """
+    return np.where(keys[:, None] == keys[None, :], np.outer(rel, rel), 0.0)
+
+
+def mu_hat_covariance(i_hat: np.ndarray, cov_rel: np.ndarray, mu_err: np.ndarray,
+                      mu1: float, mu2: float) -> np.ndarray:
+    """The covariance of ``mu_s`` about gsh-mu: the DEM errors plus ``I_hat``'s through the
+    law's slope, ``C = diag(mu_err^2) + (mu2 - mu1)^2 I_i I_j cov_rel_ij`` (the effective
+    variance of errors in x, correlated within a phi because one e_p serves all its runs).
+
+    >>> c = mu_hat_covariance(np.array([0.1, 0.2]), np.full((2, 2), 0.01),
+    ...                       np.array([0.01, 0.01]), 0.4, 0.9)
+    >>> c.round(6).tolist()   # 0.5^2 * 0.1 * 0.2 * 0.01 = 5e-5 off the diagonal
+    [[0.000125, 5e-05], [5e-05, 0.0002]]
+    """
+    return np.diag(mu_err**2) + (mu2 - mu1) ** 2 * np.outer(i_hat, i_hat) * cov_rel
+
+
 def fit_mu_hat(df: pd.DataFrame, per_phi: list[dict[str, object]],
                decimals: int = 2, absolute_sigma: bool = False) -> FitResult | FitError:
     """eq. gsh-mu across all runs: ``mu_s = sigma_s / P = mu1 + (mu2 - mu1) I_hat`` with
     ``I_hat = e_p(phi) v_s^2 / P`` from each phi's eq.-27 fit (runs at a phi without one are
     left out). ``absolute_sigma``: trust ``mu_s_err`` as given (else the covariance is scaled
-    by the reduced chi-square; the values and the AIC are the same)."""
-    e_p = {r["phi"]: r["pressure"].params["e_p"] for r in per_phi
-           if isinstance(r["pressure"], FitResult)}
-    key = _phi_key(df, decimals)
-    sel = key.isin(list(e_p))
+    by the reduced chi-square; the values and the AIC are the same).
+
+    ``I_hat`` is not exact: e_p is fitted (5-10 % errors in the demo), one value for all the
+    runs of a phi. Treating it as exact made the goodness of fit fail on data that obey
+    gsh-mu exactly (11 of 20 synthetic sweeps of a density-independent material, review of
+    2026-12-24), so the fit is generalised least squares on :func:`mu_hat_covariance`,
+    iterated on the law's slope (3 passes; the slope settles in 2)."""
+    sel, i_hat, cov_rel = i_hat_of_runs(df, per_phi, decimals)
     if sel.sum() < 3:
         return FitError(f"mu(I_hat): {int(sel.sum())} runs with an e_p fit; need 3")
     g = df[sel]
-    i_hat = key[sel].map(e_p).to_numpy() * g["v_s"].to_numpy() ** 2 / g["P"].to_numpy()
     y = g["mu_s"].to_numpy()
     ye = g["mu_s_err"].to_numpy() if "mu_s_err" in g else g["mu_err"].to_numpy() * np.sqrt(2)
-    r = _fit_or_error(gsh_mu_of_Ihat, i_hat, y, ye, p0=[float(y.min()), float(y.max())],
-                      names=["mu1", "mu2"], bounds=([0, 0], [5, 10]),
-                      absolute_sigma=absolute_sigma, label="mu_s=mu1+(mu2-mu1) I_hat")
+    if not np.all(np.isfinite(cov_rel)):
+        return FitError("mu(I_hat): an e_p fit of zero or undefined value")
+    p0 = [float(y.min()), float(y.max())]
+    r = _fit_or_error(gsh_mu_of_Ihat, i_hat, y, ye, p0=p0, names=["mu1", "mu2"],
+                      bounds=([0, 0], [5, 10]), absolute_sigma=absolute_sigma,
+                      label="mu_s=mu1+(mu2-mu1) I_hat")
+    for _ in range(3):
+        if not isinstance(r, FitResult):
+            break
+        cov = mu_hat_covariance(i_hat, cov_rel, ye, r.params["mu1"], r.params["mu2"])
+        r = _fit_or_error(gsh_mu_of_Ihat, i_hat, y, ye, p0=list(r.params.values()),
+                          names=["mu1", "mu2"], bounds=([0, 0], [5, 10]),
+                          absolute_sigma=absolute_sigma, label="mu_s=mu1+(mu2-mu1) I_hat",
+                          ycov=cov)
     if isinstance(r, FitResult):
         r.report["I_hat"] = i_hat.tolist()
+        r.report["I_hat_rel_cov"] = cov_rel.tolist()
         r.report["convention"] = "mu_s = sigma_s/P"
+        r.report["errors"] = "mu_s_err and e_p's error through I_hat (generalised least squares)"
         r.report["run_ids"] = g["run_id"].tolist()
     return r
 

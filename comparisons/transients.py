@@ -34,7 +34,9 @@ import pandas as pd
 from gsh_model.critical import strain_ratio_of_mu1
 from gsh_model.material import B_OVER_A_PAPER
 
+from .claims_stats import P_FAIL
 from .fitting import FitError, FitResult, fit_best, profile_interval, propagate
+from .gof_split import combined_verdict, split_goodness_of_fit
 from .gsh_laws import stresses_3b6
 
 
@@ -48,42 +50,6 @@ def _noise(y: np.ndarray) -> float:
     d2 = y[1:-1] - 0.5 * (y[:-2] + y[2:])
     return max(float(np.std(d2, ddof=1) / np.sqrt(1.5)) if len(d2) > 2 else 0.0,
                1e-12 * float(np.abs(y).max() + 1))
-
-
-#: the lag of the second differences that :func:`noise_whiteness` compares with lag 1
-WHITENESS_LAG = 4
-#: above this ratio the noise is not white over the snapshot spacing: for white noise the
-#: ratio of the lag-4 to the lag-1 noise estimate over a series' second half has median 1.00
-#: and exceeds 1.5 in 0.4 % of 107-point series (the demo's length) and 0.1 % of 120-point
-#: ones (4000 seeded series each; tests/test_claims.py re-measures it on 400); the demo's DEM
-#: transients give 1.3-5 (median 2.0) in their steady halves
-WHITE_RATIO_MAX = 1.5
-
-
-def noise_whiteness(y) -> float:
-    """Whether a series' noise is white over its sampling: the noise level from second
-    differences at lag :data:`WHITENESS_LAG` over that at lag 1 (:func:`_noise`), in the
-    series' second half, where the curve is flat and its curvature adds nothing. About 1 for
-    independent noise; larger for noise correlated over several snapshots, where lag-1
-    differences see only part of it (and :func:`_noise`, hence the fit's errors and its
-    goodness of fit, underestimate the noise that matters for smooth parameters).
-
-    >>> rng = np.random.default_rng(0)
-    >>> round(noise_whiteness(rng.normal(size=400)), 1)
-    1.0
-    >>> e = np.convolve(rng.normal(size=420), np.ones(8) / 8, "valid")  # 8-point moving mean
-    >>> noise_whiteness(e) > WHITE_RATIO_MAX
-    True
-    """
-    y = np.asarray(y, dtype=float)
-    y = y[len(y) // 2:]
-    k = WHITENESS_LAG
-    if len(y) < 2 * k + 3:
-        return float("nan")
-    d1 = y[1:-1] - 0.5 * (y[:-2] + y[2:])
-    dk = y[k:-k] - 0.5 * (y[:-2 * k] + y[2 * k:])
-    s1 = float(np.std(d1, ddof=1))
-    return float(np.std(dk, ddof=1)) / s1 if s1 > 0 else float("nan")
 
 
 #: the largest lag-1 residual correlation :func:`correlation_time` takes (tau <= 99)
@@ -148,18 +114,16 @@ def _derived(best: FitResult, logs: dict[str, str]) -> None:
 NOISE_DOF_PER_POINT = 18.0 / 35.0
 
 
-def goodness_of_fit(scales: list[float], n: int, k: int,
-                    whiteness: list[float] | None = None) -> dict[str, object]:
-    """Whether the residuals of a 3b-6 fit are consistent with its noise model (white noise at
-    the level of :func:`_noise`), from the fit with the model-free errors: per series (``P``,
-    ``sigma_s``) the residual variance per degree of freedom over the noise variance,
-    ``F = scale^2`` (``scale`` as :func:`fit_transient_gsh` rescales by), against
+def goodness_of_fit(scales: list[float], n: int, k: int) -> dict[str, object]:
+    """Whether the residuals of a 3b-6 fit are consistent with white noise at the level of
+    :func:`_noise`, from the fit with the model-free errors: per series (``P``, ``sigma_s``)
+    the residual variance per degree of freedom over the noise variance, ``F = scale^2``
+    (``scale`` as :func:`fit_transient_gsh` rescales by), against
     ``F(n - k/2, (n - 2) NOISE_DOF_PER_POINT)`` (both variances estimated), upper tail: a
     misfit makes the residuals larger than the noise. ``p`` is the smaller tail probability
-    times 2 (Bonferroni over the two series). The test assumes white noise: where
-    ``whiteness`` (:func:`noise_whiteness` of P and sigma_s) exceeds :data:`WHITE_RATIO_MAX`
-    for either series, ``p`` is None and ``undecidable`` says why (correlated noise makes
-    ``F`` large for a right model too: the lag-1 noise estimate misses the correlated part).
+    times 2 (Bonferroni over the two series). Correlated noise makes ``F`` large for a right
+    model too (the lag-1 noise estimate misses the correlated part): a failure here is
+    weighed by the head/tail test (:func:`.gof_split.combined_verdict`).
 
     >>> g = goodness_of_fit([1.0, 1.02], 120, 5)
     >>> round(g["p"], 2), goodness_of_fit([1.0, 1.6], 120, 5)["p"] < 1e-3
@@ -170,18 +134,8 @@ def goodness_of_fit(scales: list[float], n: int, k: int,
     dof = (n - k / 2.0, (n - 2) * NOISE_DOF_PER_POINT)
     F = [float(x) ** 2 for x in scales]
     p = [float(f_dist.sf(v, *dof)) for v in F]
-    out_p: float | None = min(1.0, 2.0 * min(p))
-    ratios = [float(w) for w in whiteness] if whiteness is not None else []
-    undecidable = ""
-    if any(np.isfinite(w) and w > WHITE_RATIO_MAX for w in ratios):
-        out_p = None
-        undecidable = ("the snapshot noise is correlated (lag-4/lag-1 noise ratio " +
-                       ", ".join(f"{q} {w:.2g}" for q, w in zip(("P", "sigma_s"), ratios,
-                                                                 strict=False)) +
-                       f"; white noise: below {WHITE_RATIO_MAX:g}), so a white-noise goodness "
-                       "of fit cannot decide, and the fit's errors are underestimated")
-    return {"F": F, "p_series": p, "dof": [float(d) for d in dof], "whiteness": ratios,
-            "undecidable": undecidable, "p": out_p, "series": ["P", "sigma_s"],
+    return {"F": F, "p_series": p, "dof": [float(d) for d in dof],
+            "p": min(1.0, 2.0 * min(p)), "series": ["P", "sigma_s"],
             "test": "F = residual variance / model-free noise variance per series, upper "
                     "tail, Bonferroni over 2"}
 
@@ -243,8 +197,11 @@ def fit_transient_gsh(eps_s, P, sigma_s, b_over_a: float = B_OVER_A_PAPER,
                         label=label)
         best.report["noise_rescaled"] = scales
         best.report["noise_tau"] = taus
-        best.report["gof"] = goodness_of_fit(
-            scales, n, k, [noise_whiteness(P), noise_whiteness(sigma_s)])
+        fitted = model(x, *best.params.values())
+        best.report["gof"] = combined_verdict(
+            goodness_of_fit(scales, n, k), split_goodness_of_fit(
+                [np.asarray(P, float), np.asarray(sigma_s, float)], [fitted[:n], fitted[n:]], k),
+            P_FAIL)
     if intervals:
         for log_name, name in PROFILED.items():
             lo, hi = profile_interval(model, x, y, err, best, log_name, bounds=bounds)

@@ -122,20 +122,29 @@ def test_mu_laws_are_compared_on_mu_s_of_the_same_held_out_points():
         mu_ihat_vs_mu_i(None, train, between)["verdict"]
 
 
-def _transient(wiggle: float):
+def _transient(bump: float, wiggle: float = 0.0):
+    """A gsh_model transient (1 % white noise) whose sigma_s carries an overshoot of ``bump``
+    early in the rise and a ``wiggle`` spread over the whole series, both relative."""
     g = transient_table(TRUE, "tr", 0.3, 0.01, 3)
     eps = g["strain"].to_numpy() / np.sqrt(2.0)
-    S = g["sigma_s"].to_numpy() * (1 + wiggle * np.sin(3 * np.pi * eps / eps.max()))
+    x = eps / eps.max()
+    S = g["sigma_s"].to_numpy() * (1 + bump * np.exp(-((x - 0.15) / 0.05) ** 2)
+                                   + wiggle * np.sin(3 * np.pi * x))
     return fit_transient_gsh(eps, g["P"], S, intervals=False)
 
 
 def test_a_3b6_fit_inconsistent_with_its_noise_model_fails_the_claim():
-    """The goodness of fit of eq. 3b-6 (F of the residual over the model-free noise variance
-    per series): a transient made by gsh_model is consistent (measured p = 1); one whose
-    sigma_s carries a 5 % wiggle is not (p ~ 1e-17), and fails the claim although the
-    held-out transient is predicted within its errors (the old verdict held)."""
-    good, bad = (_transient(w).report["gof"] for w in (0.0, 0.05))
+    """The goodness of fit of eq. 3b-6 (comparisons.gof_split.combined_verdict): a transient
+    made by gsh_model is consistent; one whose sigma_s overshoots by 10 % early in the rise,
+    which 3b-6 cannot follow, is not (p ~ 1e-14), and fails the claim although the held-out
+    transient is predicted within its errors (the old verdict held). A 5 % wiggle spread over
+    the whole series fails the white-noise test (p ~ 1e-17) but looks like correlated noise
+    to the head/tail test: undecidable, never "holds"."""
+    good, bad = (_transient(w).report["gof"] for w in (0.0, 0.1))
     assert good["p"] > P_FAIL and bad["p"] < P_FAIL, (good, bad)
+    spread = _transient(0.0, 0.05).report["gof"]
+    assert spread["p"] is None and spread["white_p"] < P_FAIL, spread
+    assert "cannot be told apart" in spread["undecidable"]
     held = [_pred("h", 0.5, "start-up transient", "mu_s", n=20)]
     row = {"run_id": "tr", "phi": 0.6, "lambda_f": 55.0, "lambda_f_err": 1.0}
     ok = approach_3b6({"transients": [{**row, "gof_F": good["F"], "gof_p": good["p"]}]},
@@ -150,29 +159,38 @@ def test_a_3b6_fit_inconsistent_with_its_noise_model_fails_the_claim():
     assert old["status"] == "undecided" and "no goodness of fit" in old["verdict"], old
 
 
-def test_a_3b6_goodness_of_fit_on_correlated_noise_cannot_decide():
-    """Snapshot noise correlated over several snapshots (as the DEM's: the demo's transients
-    have lag-4/lag-1 noise ratios 1.3-5 in their steady halves) makes F large for the right
-    model, since the lag-1 noise estimate misses the correlated part. A gsh_model transient
-    with AR(1) noise (rho = 0.8) is flagged: p is None, the claim undecided, not failed.
-    The white-noise side (the threshold's calibration): of 400 seeded white series of 60
-    points, at most 1.5 % exceed WHITE_RATIO_MAX (0.27 % expected at 3 sigma)."""
+def test_a_3b6_goodness_of_fit_on_correlated_noise_never_fails_a_right_fit():
+    """Snapshot noise correlated over several snapshots (as the DEM's) makes the white-noise F
+    large for the right model, since the lag-1 noise estimate misses the correlated part:
+    with a whiteness screen, AR(1) noise at r = 0.4-0.6 (which passed the screen) had 22-40 %
+    of right fits called inconsistent (review of 2026-12-24). Now, on gsh_model transients
+    with AR(1) noise (reference: the generating law is right), none of 30 seeds per r from 0
+    to 0.8 is called inconsistent; the white-noise ones are decided (consistent), strongly
+    correlated ones are undecidable, and the claim is undecided, not failed."""
     from gsh_tables import ar1_noise
-
-    from comparisons.transients import WHITE_RATIO_MAX, noise_whiteness
 
     g = transient_table(TRUE, "tr", 0.3, 0.0, 3)
     eps = g["strain"].to_numpy() / np.sqrt(2.0)
+    counts = {}
+    for r in (0.0, 0.4, 0.6, 0.8):
+        c = {"fails": 0, "undecidable": 0, "holds": 0}
+        for seed in range(30):
+            rng = np.random.default_rng(1000 + seed)
+            P = g["P"].to_numpy() + 0.01 * g["P"].iloc[-1] * ar1_noise(rng, len(eps), r)
+            S = g["sigma_s"].to_numpy() + 0.01 * g["sigma_s"].iloc[-1] * ar1_noise(
+                rng, len(eps), r)
+            gof = fit_transient_gsh(eps, P, S, intervals=False).report["gof"]
+            c["undecidable" if gof["p"] is None else "fails" if gof["p"] < P_FAIL
+              else "holds"] += 1
+        counts[r] = c
+    assert sum(c["fails"] for c in counts.values()) == 0, counts
+    assert counts[0.0]["holds"] >= 29, counts
+    assert counts[0.8]["undecidable"] >= 25, counts
     rng = np.random.default_rng(11)
     P = g["P"].to_numpy() * (1 + 0.01 * ar1_noise(rng, len(eps)))
     S = g["sigma_s"].to_numpy() * (1 + 0.01 * ar1_noise(rng, len(eps)))
     gof = fit_transient_gsh(eps, P, S, intervals=False).report["gof"]
-    assert gof["p"] is None and "correlated" in gof["undecidable"], gof
-    assert max(gof["whiteness"]) > WHITE_RATIO_MAX
-    white = [noise_whiteness(np.random.default_rng(s).normal(size=120)) for s in range(400)]
-    assert np.mean(np.asarray(white) > WHITE_RATIO_MAX) <= 0.015
-    # a white-noise transient is still tested (p finite)
-    assert _transient(0.0).report["gof"]["p"] is not None
+    assert gof["p"] is None and gof["undecidable"], gof
     row = {"run_id": "tr", "phi": 0.6, "lambda_f": 55.0, "lambda_f_err": 1.0,
            "gof_F": gof["F"], "gof_p": None, "gof_undecidable": gof["undecidable"]}
     held = [_pred("h", 0.5, "start-up transient", "mu_s", n=20)]
@@ -220,3 +238,31 @@ def test_a_compaction_fit_that_did_not_converge_is_no_evidence():
     assert compaction({"compaction": [failed, won]})["status"] == "undecided"
     lost = {**won, "aic_gsh": 130.0}
     assert compaction({"compaction": [lost]})["status"] == "fails"
+
+
+def test_gsh_mu_holds_on_data_that_obey_it_exactly_over_seeds():
+    """A material whose b(rho) = b1/rho makes mu1, mu2 and e_p/e_s the same at every phi, so
+    gsh-mu holds exactly across the three densities. e_p is fitted (~8 % error) and serves
+    all runs of its phi; treated as exact it made the goodness of fit fail in 11 of 20 such
+    sweeps (review of 2026-12-24). With its error carried through I_hat (generalised least
+    squares) the fit is consistent at the nominal rate, and mu1, mu2 cover the truth
+    (reference: gsh_model.critical_state of the generating material)."""
+    from scipy import stats
+
+    from comparisons.rheology import fit_mu_hat, fit_per_phi
+    from gsh_model import critical_state
+
+    flat = TRUE.replace(b0=0.0, b1=0.015)
+    truth = critical_state(flat, 0.6 * RHO_P)
+    assert critical_state(flat, 0.59 * RHO_P).mu1 == pytest.approx(truth.mu1, rel=1e-9)
+    points = [(f"r{phi}-{v}", phi, v) for phi in (0.59, 0.6, 0.61)
+              for v in (1.0, 10.0, 50.0, 150.0, 300.0)]
+    fails, covered, n = 0, 0, 20
+    for seed in range(n):
+        df = steady_table(flat, points, 0.003, 300 + seed)
+        r = fit_mu_hat(df, fit_per_phi(df), absolute_sigma=True)
+        fails += stats.chi2.sf(r.chi2, r.n_points - 2) < P_FAIL
+        covered += all(abs(r.params[k] - getattr(truth, k)) < 2 * r.errors[k]
+                       for k in ("mu1", "mu2"))
+    assert fails <= 1, fails  # nominal 0.27 %: P(>= 2 of 20) = 1e-3
+    assert covered >= 0.9 * n - 2, covered  # both within 2 sigma (0.91 if independent)
