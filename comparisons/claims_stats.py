@@ -36,11 +36,9 @@ import numpy as np
 from scipy.stats import chi2 as chi2_dist
 
 from .predict_eval import PREDICTED, Prediction
+from .thresholds import P_FAIL  # re-exported (__all__ below): the claims read it here
 
 HOLDS, FAILS, UNDECIDED, TOO_LITTLE = "holds", "fails", "undecided", "too little data"
-#: a test fails at p below this: 0.0027, the two-sided tail of a normal beyond 3 sigma (a
-#: single z fails at |z| > 3, a chi-square at the same tail probability)
-P_FAIL = 0.0027
 #: an AIC difference beyond this is decisive (Burnham & Anderson: essentially no support for
 #: the worse law); below it the two laws tie
 AIC_DECISIVE = 10.0

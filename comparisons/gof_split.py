@@ -33,7 +33,7 @@ errs towards passing.
 >>> g = split_goodness_of_fit([y], [law], 0)
 >>> g["p"] > 0.01, 0.5 < g["F"][0] < 1.5
 (True, True)
->>> bump = 0.1 * np.exp(-((x - 0.15) / 0.05) ** 2)   # an overshoot the law misses
+>>> bump = 0.1 * np.exp(-((x - 0.2) / 0.05) ** 2)   # an overshoot the law misses
 >>> split_goodness_of_fit([y + bump], [law], 0)["p"] < 1e-6
 True
 """

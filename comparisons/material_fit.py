@@ -80,6 +80,7 @@ from .material_params import (
     Parameter,
     finite,
     linearised,
+    noted,
 )
 from .material_rows import (
     b0_row,
@@ -89,6 +90,7 @@ from .material_rows import (
     r_t_row,
     transient_rows,
 )
+from .thresholds import P_FAIL
 
 
 def fit_material(summary: dict[str, Any], rho_p: float | None,
@@ -100,6 +102,14 @@ def fit_material(summary: dict[str, Any], rho_p: float | None,
     ``rho_ref``, ``B_transient``, ``strain_ratio``, ``b_ref``, ``alpha1``) and checks
     (``check_*``)."""
     tr = [t for t in summary.get("transients") or [] if finite(t.get("B"))]
+    # a 3b-6 fit its own goodness of fit rejects gives the material nothing (review of
+    # 2026-12-24: lam1 and u_c/Delta_c had come from two such fits, unflagged)
+    rejected = [t for t in tr if finite(t.get("gof_p")) and t["gof_p"] < P_FAIL]
+    tr = [t for t in tr if t not in rejected]
+    left_out = "" if not rejected else (
+        "left out: the 3b-6 fit(s) of run(s) " + ", ".join(
+            f"{t['run_id']} (p = {t['gof_p']:.2g})" for t in rejected)
+        + ", inconsistent with their noise model")
     taps = [c for c in summary.get("compaction") or [] if finite(c.get("phi_cp"))
             and finite(c.get("phi_cp_err")) and finite(c.get("phi_lp_err"))]
     ces = [c for c in summary.get("cooling") or [] if finite(c.get("tau_gsh"))
@@ -135,6 +145,10 @@ def fit_material(summary: dict[str, Any], rho_p: float | None,
     out["B0"] = b0_row(tr, out["rho_lp"], out["rho_cp"], dens)
     out["B_transient"] = b_transient_row(tr, ref, phi_tol)
     out.update(transient_rows(tr, ref, phi_tol))
+    if left_out:
+        for name in ("B0", "B_transient", "lam", "lam1", "Delta_c", "strain_ratio"):
+            if name in out:
+                noted(out[name], left_out)
     out["R_T"] = r_t_row(ces, ref, phi_tol)
     out["eta1"] = eta1_row(eq27, ref, phi_tol)
     # ---- b(rho): its value at rho_ref follows from the gauge; its shape does not

@@ -24,13 +24,64 @@ from .material_params import (
     resolved,
     resolved_density,
 )
+from .thresholds import P_FAIL
 
 
-def density_rows(taps: list[dict], dens: float | None, shared: bool) -> dict[str, Parameter]:
-    """``rho_cp``, ``rho_lp`` from the tapping's GSH compaction fit (one or several Gammas),
-    each determined only where its interval is physical and narrow against the window
-    ``rho_cp - rho_lp`` (:func:`comparisons.material_params.resolved_density`)."""
+def usable_taps(taps: list[dict], p_fail: float) -> tuple[list[dict], list[str]]:
+    """The tapping fits whose GSH compaction law may give the material its densities, and
+    why each other one may not:
+
+    * its chi-square is inconsistent with its noise (p < ``p_fail``): a law that does not
+      describe the data gives no coefficient (review of 2026-12-24: rho_cp and rho_lp had
+      been "determined" from a fit with chi^2/dof = 29, AIC 795 against the inverse log's 87);
+    * its ``phi_cp`` lies (by more than 2 errors) below a packing fraction the tapping itself
+      reached: an end point the grains have passed is not one.
+
+    A row without the goodness of fit (an older fit summary) is kept, and said to be unchecked.
+
+    >>> ok, why = usable_taps([{"gamma": 2.0, "chi2_gsh": 580.0, "dof_gsh": 20,
+    ...                         "phi_cp": 0.63, "phi_cp_err": 0.001, "phi_final": 0.62}], 0.0027)
+    >>> ok, why[0].startswith("Gamma 2: the GSH compaction fit is inconsistent")
+    ([], True)
+    """
+    from scipy.stats import chi2 as chi2_dist
+
+    reached = max((c.get("phi_final") for c in taps if finite(c.get("phi_final"))),
+                  default=float("nan"))
+    ok, why = [], []
+    for c in taps:
+        chi2, dof = c.get("chi2_gsh"), c.get("dof_gsh")
+        if finite(chi2) and dof:
+            p = float(chi2_dist.sf(chi2, dof))
+            if p < p_fail:
+                why.append(f"Gamma {c['gamma']:g}: the GSH compaction fit is inconsistent with "
+                           f"its data (chi^2/dof = {chi2:.4g}/{dof:g}, p = {p:.2g})")
+                continue
+        if finite(reached) and c["phi_cp"] + 2 * c["phi_cp_err"] < reached:
+            why.append(f"Gamma {c['gamma']:g}: its phi_cp = {c['phi_cp']:.4g} +- "
+                       f"{c['phi_cp_err']:.2g} lies below phi {reached:.4g}, which the "
+                       "tapping reached")
+            continue
+        ok.append(c)
+    return ok, why
+
+
+def density_rows(taps: list[dict], dens: float | None, shared: bool,
+                 p_fail: float = P_FAIL) -> dict[str, Parameter]:
+    """``rho_cp``, ``rho_lp`` from the tapping's GSH compaction fit (one or several Gammas;
+    only those :func:`usable_taps` keeps), each determined only where its interval is physical
+    and narrow against the window ``rho_cp - rho_lp``
+    (:func:`comparisons.material_params.resolved_density`)."""
     out: dict[str, Parameter] = {}
+    given = bool(taps)
+    taps, rejected = usable_taps(taps, p_fail)
+    if given and not taps:
+        for name in ("rho_cp", "rho_lp"):
+            out[name] = Parameter(name, NOT_DETERMINED, "kg/m^3", note=(
+                "no tapping fit can give it: " + "; ".join(rejected) + "; tapping runs that "
+                "the GSH compaction law describes (e.g. more taps at a weaker Gamma, so that "
+                "the approach to phi_cp is followed) would"))
+        return out
     assumed = "with P/B0 fixed by B0 = the grains' Young's modulus (an assumption)"
     where = " (the tapping of the whole sweep, fitted once for every flow)" if shared else ""
     for name, key, what in (("rho_cp", "phi_cp", "end point phi_cp"),
@@ -55,6 +106,9 @@ def density_rows(taps: list[dict], dens: float | None, shared: bool) -> dict[str
                       f"{len(taps)} Gammas (one Gamma's profile interval does not "
                       f"average): {TAP_COVERAGE[key + '_linear']}; {m.note('Gammas')}")
         out[name] = linearised(p)
+    if rejected:
+        for name in ("rho_cp", "rho_lp"):
+            out[name].note = join_notes(out[name].note, "left out: " + "; ".join(rejected))
     if out["rho_cp"].status == out["rho_lp"].status == DETERMINED:
         lp, cp = out["rho_lp"].value, out["rho_cp"].value
         out = {k: resolved_density(p, lp, cp, dens) for k, p in out.items()}

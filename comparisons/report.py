@@ -190,6 +190,10 @@ def _compaction(taps: pd.DataFrame, out: Path, reports: dict, summary: dict) -> 
          **{k: _value(r["gsh"], k) for k in _TAP},
          **{f"{k}_err": _value(r["gsh"], k, True) for k in _TAP},
          "p_over_B0": r["gsh"].report["p_over_B0"] if isinstance(r["gsh"], FitResult) else None,
+         # the GSH fit's own goodness of fit (material_rows.usable_taps gates on it)
+         "chi2_gsh": r["gsh"].chi2 if isinstance(r["gsh"], FitResult) else None,
+         "dof_gsh": (r["gsh"].n_points - len(r["gsh"].covariance))
+         if isinstance(r["gsh"], FitResult) else None,
          **{f"{k}_{end}": (r["gsh"].intervals[k][i] if isinstance(r["gsh"], FitResult)
                            and k in r["gsh"].intervals else None)
             for k in COMPACTION_PROFILED for i, end in enumerate(("lo", "hi"))}}

@@ -34,10 +34,10 @@ import pandas as pd
 from gsh_model.critical import strain_ratio_of_mu1
 from gsh_model.material import B_OVER_A_PAPER
 
-from .claims_stats import P_FAIL
 from .fitting import FitError, FitResult, fit_best, profile_interval, propagate
 from .gof_split import combined_verdict, split_goodness_of_fit
 from .gsh_laws import stresses_3b6
+from .thresholds import P_FAIL
 
 
 def _noise(y: np.ndarray) -> float:

@@ -260,7 +260,7 @@ def test_each_flow_of_a_sweep_gets_the_tapping(sweep, tmp_path):
     own compaction fit keeps it."""
     summary, out = sweep
     flow = {k: v for k, v in _pick(summary, ("tr",), ("c",)).items() if k != "compaction"}
-    own = dict(flow, compaction=[dict(summary["compaction"][0], phi_cp=0.63,
+    own = dict(flow, compaction=[dict(summary["compaction"][0], phi_cp=0.634,
                                       phi_cp_lo=None, phi_cp_hi=None)])
     whole = {"compaction": summary["compaction"], "flows": {"a-walls": flow, "b-le": own}}
     for name in whole["flows"]:
@@ -277,7 +277,7 @@ def test_each_flow_of_a_sweep_gets_the_tapping(sweep, tmp_path):
     b = tomllib.loads((tmp_path / "b-le" / "material.toml").read_text())
     assert a["material"]["rho_cp"] == pytest.approx(summary["compaction"][0]["phi_cp"] * RHO_P)
     assert "fitted once for every flow" in a["parameters"]["rho_cp"]["observable"]
-    assert b["material"]["rho_cp"] == pytest.approx(0.63 * RHO_P)
+    assert b["material"]["rho_cp"] == pytest.approx(0.634 * RHO_P)
     assert "fitted once" not in b["parameters"]["rho_cp"]["observable"]
 
 
@@ -326,3 +326,47 @@ def test_transients_outside_the_tapping_window_are_left_out_of_B0_and_named(swee
     assert both["parameters"]["B0"]["status"] == DETERMINED
     assert both["material"]["B0"] == pytest.approx(one["material"]["B0"], rel=1e-12)
     assert f"transient(s) at phi {bad['phi']:.4g} left out" in both["parameters"]["B0"]["note"]
+
+
+def test_a_compaction_fit_the_data_reject_determines_no_density(sweep):
+    """rho_cp and rho_lp come only from a GSH compaction fit consistent with its data and
+    with an end point the grains have not passed (review of 2026-12-24: the demo's came from
+    a fit with chi^2/dof = 29 and a phi_cp below what the tapping reached). The synthetic
+    tapping (gsh_model's own law) passes both gates; the same row with a chi-square of
+    29 per degree of freedom, or with phi_cp 5 errors below its phi_final, determines
+    nothing, and says why; B0, which needs both, is not determined either."""
+    summary, _ = sweep
+    (tap,) = summary["compaction"]
+    assert tap["chi2_gsh"] is not None and tap["dof_gsh"] > 10
+    good = fit_material(summary, RHO_P)
+    assert good["rho_cp"].status == good["rho_lp"].status == DETERMINED
+    misfit = dict(tap, chi2_gsh=29.0 * tap["dof_gsh"])
+    passed = dict(tap, phi_cp=tap["phi_final"] - 5 * tap["phi_cp_err"])
+    for bad, why in ((misfit, "inconsistent with its data"), (passed, "which the tapping "
+                                                                       "reached")):
+        m = fit_material(dict(summary, compaction=[bad]), RHO_P)
+        for key in ("rho_cp", "rho_lp", "B0"):
+            assert m[key].status == NOT_DETERMINED and m[key].value is None, (key, m[key])
+        assert why in m["rho_cp"].note and f"Gamma {tap['gamma']:g}" in m["rho_cp"].note
+    # one rejected Gamma beside a good one: the good one decides, the other is named
+    both = fit_material(dict(summary, compaction=[tap, dict(misfit, gamma=7.0)]), RHO_P)
+    assert both["rho_cp"].value == pytest.approx(good["rho_cp"].value)
+    assert "left out: Gamma 7" in both["rho_cp"].note
+
+
+def test_a_transient_its_goodness_of_fit_rejects_gives_the_material_nothing(sweep):
+    """A 3b-6 fit whose residuals are inconsistent with its noise model (gof_p < P_FAIL) is
+    left out of lam, lam1, Delta_c and B0 and named there (the demo's lam1 had come from two
+    such fits, unflagged)."""
+    from comparisons.thresholds import P_FAIL
+
+    summary, _ = sweep
+    picked = _pick(summary, ("tr",), ("c",))
+    (t,) = picked["transients"]
+    assert t["gof_p"] is not None and t["gof_p"] >= P_FAIL
+    kept = fit_material(picked, RHO_P)
+    assert kept["lam1"].status == DETERMINED
+    bad = fit_material(dict(picked, transients=[dict(t, gof_p=1e-9)]), RHO_P)
+    for key in ("lam", "lam1", "B0"):
+        assert bad[key].status == NOT_DETERMINED, (key, bad[key])
+    assert "tr (p = 1e-09)" in bad["lam1"].note and "inconsistent" in bad["lam1"].note
