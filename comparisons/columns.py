@@ -57,8 +57,76 @@ OTHER_TABLES = {
 }
 
 
+#: the allowed range of each numeric results column, ``(low, high, low_open, high_open)``
+#: (None: unbounded); NaN is allowed (a run without the value); every ``*_err`` >= 0
+RANGES = {"phi": (0.0, 0.74, True, False), "shear_rate_measured": (0.0, None, False, False),
+          "d": (0.0, 1.0, True, False), "rho_p": (0.0, None, True, False),
+          "friction": (0.0, 10.0, False, False), "restitution": (0.0, 1.0, True, False),
+          "P": (0.0, None, True, False), "tau": (None, None, False, False),
+          "sigma_s": (0.0, None, False, False), "mu": (None, None, False, False),
+          "I": (0.0, None, False, False), "T_k": (0.0, None, False, False)}
+# (tau = -p_xy and mu = tau / P may be negative: a run sheared the other way, or noise)
+
+
 class TableError(ValueError):
     pass
+
+
+def _range_text(lo, hi, lo_open, hi_open) -> str:
+    left = "" if lo is None else f"{lo:g} {'<' if lo_open else '<='} "
+    right = "" if hi is None else f" {'<' if hi_open else '<='} {hi:g}"
+    return f"{left}value{right}"
+
+
+def value_problems(df: pd.DataFrame, name: str = "results") -> list[str]:
+    """What is wrong with the values of a results table: no rows, a numeric column holding
+    text, a value outside :data:`RANGES`, a negative error; one line per column, naming it,
+    its allowed range and the first offending runs.
+
+    >>> t = pd.DataFrame({"run_id": ["a", "b"], "P": [10.0, -5.0], "P_err": [1.0, -1.0],
+    ...                   "phi": ["0.6", "x"]})
+    >>> for line in value_problems(t): print(line)
+    results table, column 'phi': not a number in run(s) b ('x')
+    results table, column 'P' [Pa]: allowed 0 < value; run(s) b (-5)
+    results table, column 'P_err': allowed 0 <= value (an error); run(s) b (-1)
+    """
+    if not len(df):
+        return [f"{name} table has no rows"]
+    ids = df["run_id"].astype(str) if "run_id" in df else pd.Series(df.index.astype(str))
+    out = []
+
+    def runs(mask, values) -> str:
+        shown = [f"{i} ({v!r})" if isinstance(v, str) else f"{i} ({v:g})"
+                 for i, v in zip(ids[mask][:3], values[mask][:3], strict=False)]
+        more = int(mask.sum()) - len(shown)
+        return ", ".join(shown) + (f" and {more} more" if more > 0 else "")
+
+    cols = [(c, RANGES[c]) for c in RANGES if c in df] + [
+        (f"{c}_err", (0.0, None, False, False)) for c in WITH_ERRORS if f"{c}_err" in df]
+    for col, rng in cols:
+        raw = df[col]
+        num = pd.to_numeric(raw, errors="coerce")
+        bad_type = num.isna() & raw.notna() & ~raw.astype(str).str.lower().isin(["nan", ""])
+        if bad_type.any():
+            out.append(f"{name} table, column '{col}': not a number in run(s) "
+                       + runs(bad_type.to_numpy(), raw.astype(str).to_numpy()))
+            continue
+        lo, hi, lo_open, hi_open = rng
+        v = num.to_numpy(float)
+        with np.errstate(invalid="ignore"):
+            bad = np.zeros(len(v), dtype=bool)
+            if lo is not None:
+                bad |= (v <= lo) if lo_open else (v < lo)
+            if hi is not None:
+                bad |= (v >= hi) if hi_open else (v > hi)
+        bad |= np.isinf(v)
+        if bad.any():
+            unit = COLUMNS.get(col, ("", ""))[0]
+            label = f"'{col}'" + (f" [{unit}]" if unit else "")
+            what = " (an error)" if col.endswith("_err") else ""
+            out.append(f"{name} table, column {label}: allowed {_range_text(*rng)}{what}; "
+                       f"run(s) {runs(bad, v)}")
+    return out
 
 
 def check_table(name: str, df: pd.DataFrame) -> pd.DataFrame:
@@ -96,7 +164,12 @@ def check(df: pd.DataFrame) -> pd.DataFrame:
     if missing:
         raise TableError(f"results table lacks column(s) {missing}; see "
                          "comparisons/columns.py for the names and units")
+    problems = value_problems(df)
+    if problems:
+        raise TableError("; ".join(problems))
     out = df.copy()
+    for c in [c for c in RANGES if c in out] + [f"{c}_err" for c in WITH_ERRORS]:
+        out[c] = pd.to_numeric(out[c], errors="coerce")
     if "mu_s" not in out:  # sigma_s / P; error as if P and sigma_s were independent
         out["mu_s"] = out["sigma_s"] / out["P"]
         out["mu_s_err"] = out["mu_s"] * np.hypot(out["sigma_s_err"] / out["sigma_s"],
@@ -116,7 +189,11 @@ def load(results: str | Path) -> pd.DataFrame:
     if not path.is_file():
         raise TableError(f"{results}: no such results table (.csv or .parquet)")
     if path.suffix == ".csv":
-        return check(pd.read_csv(path))
+        try:
+            df = pd.read_csv(path)
+        except pd.errors.EmptyDataError:
+            raise TableError(f"{results}: an empty file (no header, no rows)") from None
+        return check(df)
     if path.suffix == ".parquet":
         return check(pd.read_parquet(path))
     raise TableError(f"{results}: not a .csv or .parquet file")

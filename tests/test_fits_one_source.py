@@ -181,3 +181,39 @@ def test_a_missing_column_is_one_clear_error(tmp_path, tables):
     assert not (tmp_path / "b").exists()
     with pytest.raises(TableError, match=r"\['T_k'\]"):
         check_table("cessation", tables["cessation"].drop(columns=["T_k"]))
+
+
+@pytest.mark.parametrize("edit, expect", [
+    (lambda t: t.iloc[:0], "results table has no rows"),
+    (lambda t: t.assign(P=t["P"].astype(object).where(t.index != 0, "abc")),
+     "column 'P': not a number in run(s)"),
+    (lambda t: t.assign(P=t["P"].where(t.index != 0, -5.0)),
+     "column 'P' [Pa]: allowed 0 < value; run(s)"),
+    (lambda t: t.assign(P_err=t["P_err"].where(t.index != 0, -1.0)),
+     "column 'P_err': allowed 0 <= value (an error)"),
+    (lambda t: t.assign(phi=t["phi"].where(t.index != 0, 1.5)),
+     "column 'phi': allowed 0 < value <= 0.74"),
+    (lambda t: t.assign(restitution=1.2), "column 'restitution': allowed 0 < value <= 1"),
+])
+def test_bad_values_in_a_results_table_are_one_line_naming_column_and_range(
+        tmp_path, tables, capsys, edit, expect):
+    """A results table whose values no run can have: ``workbench fit`` exits 2 with one line
+    naming the column, its allowed range and the run, before any fit (they raised
+    numpy/scipy errors, or fitted phi = 1.5, review of 2026-12-24)."""
+    from workbench.cli import main
+
+    path = tmp_path / "bad.csv"
+    edit(_minimal(tables["results"])).to_csv(path, index=False)
+    assert main(["fit", str(path), "--out", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and expect in err[0] and "Traceback" not in err[0], err
+    assert not (tmp_path / "out").exists()
+
+
+def test_an_empty_results_file_is_one_line(tmp_path, capsys):
+    from workbench.cli import main
+
+    (tmp_path / "empty.csv").write_text("")
+    assert main(["fit", str(tmp_path / "empty.csv")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "an empty file" in err[0], err
