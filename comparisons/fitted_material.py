@@ -61,7 +61,7 @@ from typing import Any
 from gsh_model.material import Material, MaterialError, rho_bar_of, rho_lp_of
 
 from .fitted_inputs import Inputs, anchors_of, b0_of, inputs_of, summary_beside
-from .fitted_toml import parameter_tables, read_values
+from .fitted_toml import cross_check, parameter_tables, read_values
 from .material_fit import ASSUMED, DETERMINED, NEEDS
 
 #: the coefficients a full Material needs (``alpha1`` is written as ``Delta_c``)
@@ -163,6 +163,10 @@ class FittedMaterial:
             from .material_fit import rho_p_of
 
             rho_p = rho_p_of(path.parent)
+        try:
+            cross_check(table, values, params, rho_p)
+        except ValueError as exc:
+            raise FittedMaterialError(f"{path}: {exc}") from None
         b_ref = params.get("b_ref", {}).get("value")
         out = cls(values, errors, status, needs, rho_p, rho_ref, str(path), params,
                   summary=summary_beside(path))

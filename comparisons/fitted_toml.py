@@ -34,8 +34,10 @@ RANGES: dict[str, tuple[float, bool, float | None, str]] = {
     "b0": (0.0, False, None, "Pa s^2 m^3/kg"), "b1": (0.0, False, None, "Pa s^2 m^6/kg^2"),
     "a": (0.0, True, 1.0, ""), "lam": (0.0, True, None, ""), "lam1": (0.0, True, None, ""),
     "R_T": (0.0, True, None, ""), "xi_T": (0.0, False, None, "m"),
-    "eta1": (0.0, True, None, "Pa s^2"), "Delta_c": (0.0, True, None, ""),
+    "eta1": (0.0, True, None, "Pa s^2"), "Delta_c": (0.0, True, 1.0, ""),
 }
+#: the densest packing fraction rho_cp / rho_p may reach (fcc/hcp spheres: 0.7405)
+MAX_PHI_CP = 0.7405
 #: the rows whose value the predictions use, each positive
 POSITIVE_ROWS = ("rho_ref", "b_ref", "strain_ratio")
 STATUSES = (DETERMINED, ASSUMED, NOT_DETERMINED, DERIVED)
@@ -103,4 +105,44 @@ def parameter_tables(data: dict[str, Any]) -> dict[str, dict[str, Any]]:
     return params
 
 
-__all__ = ["RANGES", "STATUSES", "parameter_tables", "read_values"]
+def cross_check(table: dict[str, Any], values: dict[str, float],
+                params: dict[str, dict[str, Any]], rho_p: float | None) -> None:
+    """What the two halves of a material file must agree on; ValueError naming the key:
+
+    * ``[parameters.<name>] value``, where given, equals ``[material] <name>``;
+    * a coefficient in ``[material]`` is not ``status = "not determined"``, and one that is
+      ``"determined"`` has an ``error`` (a determined value without one would be taken as
+      exact);
+    * ``rho_cp / rho_p`` at most :data:`MAX_PHI_CP` (with the grain density known);
+    * ``dilatancy_stress`` false or absent: the fits assume the paper's minimal model.
+
+    >>> cross_check({"lam": 5.0}, {"lam": 5.0}, {"lam": {"status": "determined",
+    ...              "value": 5.0}}, None)
+    Traceback (most recent call last):
+    ...
+    ValueError: [parameters.lam] is determined but has no error (it would be taken as exact)
+    """
+    for name, v in values.items():
+        p = params.get(name, {})
+        given = p.get("value")
+        if given is not None and not math.isclose(given, v, rel_tol=1e-9, abs_tol=0.0):
+            raise ValueError(f"[parameters.{name}] value = {given!r} disagrees with [material] "
+                             f"{name} = {v!r}")
+        if p.get("status") == NOT_DETERMINED:
+            raise ValueError(f"[material] {name} = {v!r} is given, but [parameters.{name}] "
+                             f"says status = {NOT_DETERMINED!r}: remove one")
+        if p.get("status") == DETERMINED and p.get("error") is None:
+            raise ValueError(f"[parameters.{name}] is determined but has no error (it would "
+                             "be taken as exact)")
+    if rho_p and "rho_cp" in values and values["rho_cp"] > MAX_PHI_CP * rho_p:
+        raise ValueError(f"[material] rho_cp = {values['rho_cp']!r} must be <= "
+                         f"{MAX_PHI_CP:g} rho_p = {MAX_PHI_CP * rho_p:.6g} kg/m^3 (no packing "
+                         "of spheres is denser)")
+    dil = table.get("dilatancy_stress", False)
+    if dil is not False:
+        raise ValueError(f"[material] dilatancy_stress = {dil!r} must be false: the fits and "
+                         "the predictions assume the paper's minimal model")
+
+
+__all__ = ["MAX_PHI_CP", "RANGES", "STATUSES", "cross_check", "parameter_tables",
+           "read_values"]

@@ -277,6 +277,18 @@ def test_verdicts_name_numbers_and_missing_runs(fitted):
      "[parameters] R_T = 3 must be a table ([parameters.R_T] with status, value, error)"),
     (["predict", "{tmp}/runs", "--material", "{tmp}/neg_cp.toml"],
      "[material] rho_cp = -5.0 must be > 0 (kg/m^3)"),
+    # each was accepted and gave "predicted" rows, or was silently ignored (review of
+    # 2026-12-24)
+    (["predict", "{tmp}/runs", "--material", "{tmp}/big_dc.toml"],
+     "[material] Delta_c = 5.0 must be > 0 and < 1"),
+    (["predict", "{tmp}/runs", "--material", "{tmp}/dil.toml"],
+     "[material] dilatancy_stress = True must be false"),
+    (["predict", "{tmp}/runs", "--material", "{tmp}/disagree.toml"],
+     "[parameters.lam] value = 5.0 disagrees with [material] lam = 50.0"),
+    (["predict", "{tmp}/runs", "--material", "{tmp}/nd.toml"],
+     "[material] lam = 50.0 is given, but [parameters.lam] says status = 'not determined'"),
+    (["predict", "{tmp}/runs", "--material", "{tmp}/noerr.toml"],
+     "[parameters.lam] is determined but has no error"),
 ])
 def test_bad_input_is_one_line_exit_2(tmp_path, capsys, args, needle):
     from workbench.examples import example_shear_job
@@ -291,10 +303,45 @@ def test_bad_input_is_one_line_exit_2(tmp_path, capsys, args, needle):
     (tmp_path / "flat.toml").write_text("[material]\nR_T = 1.0\n[parameters]\nR_T = 3\n")
     (tmp_path / "neg_cp.toml").write_text("[material]\nrho_lp = 1450.0\nrho_cp = -5.0\n")
     (tmp_path / "good.toml").write_text(Material.default().to_toml())
+    (tmp_path / "big_dc.toml").write_text("[material]\nDelta_c = 5.0\n")
+    (tmp_path / "dil.toml").write_text("[material]\nlam = 50.0\ndilatancy_stress = true\n")
+    lam = '[material]\nlam = 50.0\n[parameters.lam]\n'
+    (tmp_path / "disagree.toml").write_text(lam + 'status = "determined"\nvalue = 5.0\n'
+                                            'error = 1.0\n')
+    (tmp_path / "nd.toml").write_text(lam + 'status = "not determined"\n')
+    (tmp_path / "noerr.toml").write_text(lam + 'status = "determined"\nvalue = 50.0\n')
     rc = main([a.format(tmp=tmp_path) for a in args])
     err = capsys.readouterr().err.strip()
     needle = needle.format(tmp=tmp_path)
     assert rc == 2 and needle in err and "\n" not in err and "Traceback" not in err, err
+
+
+def test_a_close_packing_denser_than_spheres_can_pack_is_refused(tmp_path):
+    """rho_cp above 0.7405 rho_p (fcc) is no packing of spheres: refused where the grain
+    density is known (given, or the results.csv beside the material); accepted, unchecked,
+    where it is not."""
+    from comparisons.fitted_material import FittedMaterial, FittedMaterialError
+
+    path = tmp_path / "big_cp.toml"
+    path.write_text("[material]\nrho_lp = 1450.0\nrho_cp = 3000.0\n")
+    with pytest.raises(FittedMaterialError, match=r"rho_cp = 3000.0 must be <= 0.7405 rho_p "
+                                                  r"= 1851.25 kg/m\^3"):
+        FittedMaterial.from_toml(path, rho_p=2500.0)
+    assert FittedMaterial.from_toml(path).values["rho_cp"] == 3000.0
+
+
+def test_a_finished_job_without_its_series_file_is_a_warning_not_a_crash(tmp_path, capsys):
+    """The stand-in jobs of workbench.examples have no series.txt: predict warns that their
+    transient rows were not collected and goes on (it stopped with FileNotFoundError)."""
+    from workbench.examples import example_shear_job
+
+    example_shear_job(tmp_path / "runs", P=120.0, mu=0.4)
+    (tmp_path / "m.toml").write_text("[material]\nrho_lp = 1450.0\nrho_cp = 1500.0\n")
+    rc = main(["predict", str(tmp_path / "runs"), "--material", str(tmp_path / "m.toml"),
+               "--out", str(tmp_path / "out")])
+    err = capsys.readouterr().err
+    assert rc == 0 and "transients rows not collected" in err and "series.txt" in err, err
+    assert (tmp_path / "out" / "verdicts.md").is_file()
 
 
 SHORT = ('"protocol.strain" = 3.0, "protocol.steady_strain" = 1.0, "outputs.frames" = 30, '

@@ -75,7 +75,8 @@ def replica_table(table: pd.DataFrame) -> pd.DataFrame:
 def gather(job_dirs: list[Path]) -> tuple[dict[str, pd.DataFrame], dict[str, Any]]:
     """The tables of the finished jobs among ``job_dirs``: name -> DataFrame (tables with no
     rows are left out), and name -> its :class:`~workbench.kinds.TableSpec`. A job that cannot
-    be read is skipped with a warning."""
+    be read is skipped with a warning, and so is a table of a job whose engine file is gone
+    (e.g. the stand-in jobs of :mod:`workbench.examples`, which have no series file)."""
     parts: dict[str, list[pd.DataFrame]] = {}
     checks: dict[str, Any] = {}
     for d in job_dirs:
@@ -85,7 +86,11 @@ def gather(job_dirs: list[Path]) -> tuple[dict[str, pd.DataFrame], dict[str, Any
             log.warning("not collected: %s", exc)
             continue
         for spec in get_kind(job.kind).tables:
-            rows = spec.rows(job)
+            try:
+                rows = spec.rows(job)
+            except OSError as exc:  # an engine file of a finished job is gone
+                log.warning("%s: its %s rows not collected: %s", d, spec.name, exc)
+                continue
             if rows is not None and len(rows) and spec.name == "results":
                 rows = rows.assign(steady_group=steady_group(job.scene))
             if rows is not None and len(rows):
