@@ -158,6 +158,32 @@ def load(path_or_name: str | Path) -> dict[str, Any]:
     return raw
 
 
+def keeps_gauge(material: Material, source: str | Path, changed: list[str]) -> None:
+    """A fitted material's coefficients hold in its gauge ``f(rho_ref) = 1``
+    (``[parameters.rho_ref]``, ``[parameters.b_ref]`` of the file): overrides of ``b0``,
+    ``b1``, ``a`` or ``rho_cp`` must keep ``b(rho_ref) = b_ref`` within two of its errors,
+    or ``lam``, ``lam1``, ``R_T``, ``eta1`` no longer mean what was fitted; a
+    :class:`ContinuumSceneError` naming the keys otherwise (they ran silently with
+    ``f(rho_ref) = 0.108``, review of 2026-12-24). Files without the gauge rows: no check."""
+    try:
+        params = tomllib.loads(Path(source).read_text()).get("parameters", {})
+    except (OSError, tomllib.TOMLDecodeError):
+        return
+    ref, bref = (params.get(k, {}) if isinstance(params.get(k), dict) else {}
+                 for k in ("rho_ref", "b_ref"))
+    rho_ref, b_ref = ref.get("value"), bref.get("value")
+    if not changed or not isinstance(rho_ref, int | float) or not isinstance(b_ref, int | float):
+        return
+    b = material.b(float(rho_ref))
+    tol = max(2.0 * float(bref.get("error") or 0.0), 1e-9 * abs(b_ref))
+    if abs(b - b_ref) > tol:
+        raise ContinuumSceneError(
+            f"material: {', '.join(changed)} give b(rho_ref = {rho_ref:.6g} kg/m^3) = {b:.4g}, "
+            f"but the fitted material's gauge needs b_ref = {b_ref:.4g} (within {tol:.2g}): "
+            f"f(rho_ref) = {material.f(float(rho_ref)):.3g}, not 1, and lam, lam1, R_T, eta1 "
+            "would not mean what was fitted; choose them so that b(rho_ref) = b_ref")
+
+
 def build(raw: dict[str, Any]):
     """``(material, protocol, initial, run_settings)`` from a raw continuum scene."""
     for section in raw:
@@ -187,6 +213,8 @@ def build(raw: dict[str, Any]):
     except ValueError as exc:  # MaterialError included
         where = "material.file" if source is not None else "material"
         raise ContinuumSceneError(f"{where}: {exc}") from None
+    if source is not None:
+        keeps_gauge(material, source, sorted(set(mat_raw) & {"b0", "b1", "a", "rho_cp"}))
     prot = dict(raw.get("protocol", {}))
     kind = prot.get("kind", "shear_rate")
     if kind not in PROTOCOL_KEYS:

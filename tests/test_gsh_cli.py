@@ -145,3 +145,31 @@ def test_gsh_error_during_the_integration_is_a_failure_not_a_refusal(tmp_path, c
     monkeypatch.setattr(gsh_scene, "simulate_homogeneous", broken)
     assert main(["gsh", _scene(tmp_path), "--out", str(tmp_path / "o")]) == 1
     assert "something inside the solver" in capsys.readouterr().err
+
+
+def test_overrides_of_a_fitted_material_must_keep_its_gauge(tmp_path, capsys):
+    """A fitted material holds in its gauge f(rho_ref) = 1 (its [parameters.rho_ref] and
+    [parameters.b_ref]). Overrides of b0, b1, a that move b(rho_ref) off b_ref are refused
+    naming them and f(rho_ref) (they ran silently with f = 0.108); overrides that keep it run.
+    Reference: Material.b of the default material, which the file is."""
+    from gsh_model import Material
+
+    m = Material.default()
+    rho_ref = 1500.0
+    b_ref = m.b(rho_ref)
+    (tmp_path / "material.toml").write_text(
+        m.to_toml() + f'\n[parameters.rho_ref]\nstatus = "fixed by assumption"\nvalue = '
+        f'{rho_ref!r}\n\n[parameters.b_ref]\nstatus = "derived"\nvalue = {b_ref!r}\n'
+        f'error = {0.03 * b_ref!r}\n')
+    scene = ('[material]\nfile = "material.toml"\n{over}\n[protocol]\nkind = "shear_rate"\n'
+             'v_s = 10.0\n[initial]\nT_g = 10.0\nu_s = 0.0\nDelta = 0.01\nrho = 1500.0\n'
+             '[run]\nt_end_strain = 0.2\nn_out = 5\n')
+    bad = tmp_path / "bad.toml"
+    bad.write_text(scene.format(over="b0 = 1e-3\nb1 = 0.0\na = 0.1"))
+    assert main(["gsh", str(bad), "--out", str(tmp_path / "o1")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "a, b0, b1 give b(rho_ref = 1500 kg/m^3)" in err and "f(rho_ref) = " in err, err
+    assert "\n" not in err and not (tmp_path / "o1").exists()
+    good = tmp_path / "good.toml"   # b(rho) = b1 / rho alone, with b(rho_ref) kept
+    good.write_text(scene.format(over=f"b0 = 0.0\nb1 = {b_ref * rho_ref!r}"))
+    assert main(["gsh", str(good), "--out", str(tmp_path / "o2")]) == 0
