@@ -271,11 +271,21 @@ def haff(summary: dict | None, preds: list[Prediction]) -> dict[str, str]:
     if not ces:
         return claim("Haff cooling", TOO_LITTLE, "no fitted cessation run; held-out: "
                      + held_text, "cessation runs (protocol.cessation = true)")
-    parts = [f"m = {pm(c['m'], c['m_err'])} (phi {c['phi']:.3g}; z vs 2 = "
+    misfit = {id(c): Chi2(c["chi2_power"], c["dof_power"]) for c in ces
+              if c.get("chi2_power") is not None and c.get("dof_power")}
+    misfit = {k: v for k, v in misfit.items() if v.fails}
+    parts = [f"phi {c['phi']:.3g}: the law T0/(1 + t/tau)^m itself does not describe the "
+             f"cooling ({misfit[id(c)].text()}), so it is not of Haff's form, and its m = "
+             f"{pm(c['m'], c['m_err'])} describes, it does not measure an exponent"
+             if id(c) in misfit and c.get("m") is not None else
+             f"m = {pm(c['m'], c['m_err'])} (phi {c['phi']:.3g}; z vs 2 = "
              f"{c['z_m_vs_2']:.2g})" if c.get("m") is not None else
              f"m {c.get('m_verdict')}" for c in ces]
-    z = [c["z_m_vs_2"] for c in ces if c.get("m") is not None]  # the harness let them through
+    # the harness let them through; a law that misfits is its own failed test, not a z
+    z = [c["z_m_vs_2"] for c in ces if c.get("m") is not None and id(c) not in misfit]
     tests = [(f"m = 2 in {len(z)} run(s)", z_chi2(z))] if z else []
+    tests += [(f"the cooling law at phi {c['phi']:.3g}", misfit[id(c)]) for c in ces
+              if id(c) in misfit]
     verdict = "; ".join(parts + [f"{label}: {c.text()}" for label, c in tests])
     if c_held is not None:
         tests.append(("held-out T_k(t)/T_k(steady)", c_held))

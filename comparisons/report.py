@@ -158,6 +158,11 @@ def _cooling(ces: pd.DataFrame, out: Path, reports: dict, summary: dict) -> list
                               z_m_vs_2=r.get("z_m_vs_2") if power else None,
                               verdict=checked[r["run_id"]]["m_verdict"] if power else None))
     summary["cooling"] = [{"run_id": r["run_id"], "phi": r["phi"],
+                           # the free law's own goodness of fit (claims.haff reads it)
+                           "chi2_power": r["fit"].chi2 if isinstance(r["fit"], FitResult)
+                           else None,
+                           "dof_power": r["fit"].n_points - len(r["fit"].covariance)
+                           if isinstance(r["fit"], FitResult) else None,
                            "shear_rate_measured": r["shear_rate_measured"],
                            "z_m_vs_2": r.get("z_m_vs_2"), **checked[r["run_id"]],
                            "preferred": r.get("preferred"), "aic_power": r.get("aic_power"),

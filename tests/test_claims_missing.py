@@ -68,3 +68,19 @@ def test_density_independence_fails_at_p_fail_not_at_5_percent():
     assert v["status"] == "holds" and "one value fails at p < 0.0027" in v["verdict"], v
     v = density_independent(summary(0.001))
     assert v["status"] == "fails" and "fails: mu1 depend(s) on the density" in v["verdict"], v
+
+
+def test_a_cooling_law_that_misfits_is_no_measured_exponent():
+    """A cessation whose free law T0/(1 + t/tau)^m itself misfits (chi^2/dof = 25, as the
+    demo's at phi 0.602) fails Haff's claim as a law, and its m is not quoted as a measured
+    exponent against 2 (the demo said m = 2.32 +- 0.05, z = +5.9); a run whose law fits is
+    tested by its z as before."""
+    fit = {"m_estimate": 2.0, "m": 2.0, "m_err": 0.02, "phi": 0.566, "z_m_vs_2": 0.0,
+           "chi2_power": 30.0, "dof_power": 27}
+    bad = dict(fit, phi=0.602, m=2.32, m_err=0.05, z_m_vs_2=5.9, chi2_power=25.0 * 27)
+    v = haff({"cooling": [fit, bad]}, [])
+    assert v["status"] == "fails", v
+    assert "phi 0.602: the law T0/(1 + t/tau)^m itself does not describe the cooling" in \
+        v["verdict"]
+    assert "z vs 2 = 5.9" not in v["verdict"] and "m = 2 in 1 run(s)" in v["verdict"], v
+    assert haff({"cooling": [fit]}, [])["status"] != "fails"
