@@ -179,12 +179,20 @@ def b_transient_row(tr: list[dict], ref: Reference | None, tol: float) -> Parame
     runs = split(tr, ref, tol)[0] or split(tr, Reference(tr[0]["phi"]), tol)[0]
     m = wmean([t["B"] for t in runs], [t["B_err"] for t in runs])
     phi = mean_phi(runs)
-    return noted(linearised(Parameter(
+    p = linearised(Parameter(
         "B_transient", DERIVED, "Pa", m.value, m.error, phi=phi,
         observable=f"start-up transients (eq. 3b-6): B(rho) at phi {phi:.4g}, {len(runs)} "
                    "run(s)",
         note=f"B at the transients' measured density only (phi {phi:.4g}; B0 = B / B_shape "
-             "holds at any density but needs rho_lp, rho_cp)")), m.note("runs"))
+             "holds at any density but needs rho_lp, rho_cp)"))
+    lo, hi = (runs[0].get("B_lo"), runs[0].get("B_hi")) if len(runs) == 1 else (None, None)
+    if finite(lo) and finite(hi):  # the 3b-6 fit's own profile interval (B is fitted as ln B)
+        p.low, p.high, p.interval = lo, hi, "profile likelihood"
+    elif p.low <= 0 < m.value:  # B > 0: the linearised interval would reach below 0
+        p.low, p.high = m.value * math.exp(-2 * m.error / m.value), \
+            m.value * math.exp(2 * m.error / m.value)
+        p.interval = "log-normal (the linearised one reaches below 0)"
+    return noted(p, m.note("runs"))
 
 
 def strain_ratio(t: dict) -> tuple[float, float]:

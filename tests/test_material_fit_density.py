@@ -370,3 +370,19 @@ def test_a_transient_its_goodness_of_fit_rejects_gives_the_material_nothing(swee
     for key in ("lam", "lam1", "B0"):
         assert bad[key].status == NOT_DETERMINED, (key, bad[key])
     assert "tr (p = 1e-09)" in bad["lam1"].note and "inconsistent" in bad["lam1"].note
+
+
+def test_b_transient_takes_the_fits_profile_interval_and_stays_positive(sweep):
+    """One transient: B_transient's interval is its 3b-6 fit's profile interval of B (fitted
+    as ln B); several with an error near their value: a log-normal interval, never below 0
+    (the demo's linearised one was [-6383, 7.0e4] Pa)."""
+    summary, _ = sweep
+    picked = _pick(summary, ("tr",), ("c",))
+    (t,) = picked["transients"]
+    one = fit_material(picked, RHO_P)["B_transient"]
+    assert one.interval == "profile likelihood" and (one.low, one.high) == (t["B_lo"], t["B_hi"])
+    wide = dict(t, B_err=0.8 * t["B"], B_lo=None, B_hi=None)
+    two = fit_material(dict(picked, transients=[wide, dict(wide, run_id="tr2")]),
+                       RHO_P)["B_transient"]
+    assert two.value - 2 * two.error < 0 < two.low < two.value < two.high
+    assert two.interval.startswith("log-normal")
