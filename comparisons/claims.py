@@ -223,7 +223,9 @@ def approach_3b6(summary: dict | None, fm: Any, preds: list[Prediction]) -> dict
             unknown.append(str(t.get("run_id")))
             continue
         F = t.get("gof_F") or []
-        parts.append(f"3b-6 fit of run {t.get('run_id')}: residual/noise variance F = "
+        kind = "head/tail residual/noise variance F" if "head/tail" in str(
+            t.get("gof_test") or "") else "residual/noise variance F"
+        parts.append(f"3b-6 fit of run {t.get('run_id')}: {kind} = "
                      + ", ".join(f"{q} {f:.3g}" for q, f in zip(("P", "sigma_s"), F,
                                                                   strict=False))
                      + f", p = {t['gof_p']:.2g}")

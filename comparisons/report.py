@@ -228,7 +228,7 @@ def _transients(tr: pd.DataFrame, df: pd.DataFrame | None, out: Path, reports: d
          # too few effective degrees of freedom are left: undecidable says so)
          **{f"gof_{k}": (r["fit"].report["gof"][k] if isinstance(r["fit"], FitResult)
                          and "gof" in r["fit"].report else None)
-            for k in ("F", "p", "tail_correlation", "undecidable")},
+            for k in ("F", "p", "tail_correlation", "undecidable", "test")},
          **{f"{k}_{end}": (r["fit"].intervals[k][i] if isinstance(r["fit"], FitResult)
                            and k in r["fit"].intervals else None)
             for k in ("B", "Delta_c") for i, end in enumerate(("lo", "hi"))}}

@@ -150,9 +150,10 @@ def test_a_3b6_fit_inconsistent_with_its_noise_model_fails_the_claim():
     ok = approach_3b6({"transients": [{**row, "gof_F": good["F"], "gof_p": good["p"]}]},
                       None, held)
     assert ok["status"] == "holds", ok
-    v = approach_3b6({"transients": [{**row, "gof_F": bad["F"], "gof_p": bad["p"]}]},
-                     None, held)
+    v = approach_3b6({"transients": [{**row, "gof_F": bad["F"], "gof_p": bad["p"],
+                                      "gof_test": bad["test"]}]}, None, held)
     assert v["status"] == "fails" and "inconsistent with its noise model" in v["verdict"], v
+    assert "head/tail residual/noise variance F = P" in v["verdict"], v
     assert f"p = {bad['p']:.2g}" in v["verdict"]
     # a fit summary without the goodness of fit (an older fit) cannot hold the claim
     old = approach_3b6({"transients": [row]}, None, held)
