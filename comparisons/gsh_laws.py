@@ -20,7 +20,8 @@ from gsh_model import closed_forms, critical, thermo
 from gsh_model import compaction as gsh_compaction
 
 __all__ = ["eq27_pressure", "eq27_shear", "gsh_mu_of_Ihat", "gsh_mu_of_I", "gsh_T_k",
-           "stresses_3b6", "cooling_T_k", "compaction_phi", "phi_lp_of", "phi_bar_of"]
+           "shape_b", "ep_over_cT", "stresses_3b6", "cooling_T_k", "compaction_phi",
+           "phi_lp_of", "phi_bar_of"]
 
 
 def eq27_pressure(v_s, P_c, e_p):
@@ -57,6 +58,41 @@ def gsh_T_k(v_s, c_T):
     evaluated with ``f = 1``, ``b = 3 c_T`` (only the product ``b f^2`` is identified)."""
     return thermo.kinetic_temperature(3.0 * c_T, critical.steady_T_g(np.asarray(v_s, float),
                                                                       1.0))
+
+
+def shape_b(b_ref: float, s: float, a: float, rho_cp: float, rho_ref: float) -> tuple[float, float]:
+    """``(b0, b1)`` of eq. 2b-5's ``b(rho) = b1/rho + b0 (1 - rho/rho_cp)^a`` in the fit's
+    parameters: ``s`` the ratio of the ``b0`` term to the ``b1`` term at ``rho_ref`` and
+    ``b_ref = b(rho_ref)``, so ``b1 = b_ref rho_ref / (1 + s)`` and
+    ``b0 = s b1 / (rho_ref (1 - rho_ref/rho_cp)^a)``.
+
+    >>> from gsh_model import Material
+    >>> b0, b1 = shape_b(2.0, 3.0, 0.3, 1600.0, 1500.0)
+    >>> m = Material.default().replace(b0=b0, b1=b1, a=0.3, rho_cp=1600.0)
+    >>> round(m.b(1500.0), 12), round(b0 * (1 - 1500 / 1600) ** 0.3 / (b1 / 1500), 12)
+    (2.0, 3.0)
+    """
+    b1 = b_ref * rho_ref / (1.0 + s)
+    return s * b1 / (rho_ref * (1.0 - rho_ref / rho_cp) ** a), b1
+
+
+def ep_over_cT(rho, s: float, a: float, rho_cp: float, rho_ref: float) -> np.ndarray:
+    """``e_p / c_T`` of eq. 27 and GSH's steady ``T_k = c_T v_s^2`` at densities ``rho``
+    (kg/m^3): ``e_p = g_p f^2`` (eq. 2b-5-2, :meth:`gsh_model.Material.g_p`) and
+    ``c_T = b f^2 / 3`` (``T_k = b T_g^2 / 3``, :func:`gsh_model.thermo.kinetic_temperature`),
+    so ``f`` cancels and the ratio ``3 g_p / b = -(3/2) rho^2 d ln b / d rho`` depends on the
+    shape of ``b(rho)`` alone (``s``, ``a``, ``rho_cp``: :func:`shape_b`), not its scale.
+
+    >>> r = ep_over_cT([1400.0, 1500.0], 0.0, 0.5, 1600.0, 1500.0)  # b = b1/rho: 3 rho / 2
+    >>> [round(float(x), 6) for x in r]
+    [2100.0, 2250.0]
+    """
+    from gsh_model import Material
+
+    b0, b1 = shape_b(1.0, s, a, rho_cp, rho_ref)
+    d = Material.default()
+    m = d.replace(b0=b0, b1=b1, a=a, rho_cp=rho_cp, rho_lp=min(d.rho_lp, 0.9 * rho_cp))
+    return np.array([3.0 * m.g_p(x) / m.b(x) for x in np.atleast_1d(np.asarray(rho, float))])
 
 
 def stresses_3b6(eps_s, B, b_over_a, Delta_c, Delta0, L, L1, u_c=None):

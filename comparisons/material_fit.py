@@ -90,6 +90,7 @@ from .material_rows import (
     r_t_row,
     transient_rows,
 )
+from .material_shape import b_shape_rows
 from .thresholds import P_FAIL
 
 
@@ -162,10 +163,7 @@ def fit_material(summary: dict[str, Any], rho_p: float | None,
             observable="b(rho_ref) = eta1 / (R_T rho_ref f^2) (eq. ath-f)",
             note="a scene's b0, b1, a must keep b(rho_ref) at this value, or f(rho_ref) != 1 "
                  "and lam, lam1, R_T, eta1 no longer mean what was fitted"))
-    for name, units in (("b0", "Pa s^2 m^3/kg"), ("b1", "Pa s^2 m^6/kg^2"), ("a", "")):
-        out[name] = Parameter(name, NOT_DETERMINED, units, note=(
-            "the shape of b(rho) (eq. 2b-5): steady shear at >= 3 densities, from "
-            "e_p / c_T = -(3/2) rho^2 d ln b / d rho; not implemented in this fit"))
+    out.update(b_shape_rows(eq27, out["rho_cp"], out.get("b_ref"), rho_ref, dens))
     out["xi_T"] = Parameter("xi_T", NOT_DETERMINED, "m", note=(
         "a flow with a T_g gradient (a shear band at a wall, or a 1D column), fitted by the 1D "
         "gsh_model"))

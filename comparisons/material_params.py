@@ -89,6 +89,11 @@ NEEDS = {
     "R_T": "cessation runs (shear, then the walls stop)",
     "eta1": "steady shear at rates high enough that e_s v_s^2 stands out of the noise of "
             "sigma_s (eq. 27)",
+    "a": "steady shear at more densities, or nearer rho_cp, where d ln b / d rho changes "
+         "most (the shape of b(rho), eq. 2b-5)",
+    "b0": "steady shear at more densities, or nearer rho_cp (the shape of b(rho), eq. 2b-5)",
+    "b1": "steady shear at more densities, or at lower ones, where the b1 / rho term shows "
+          "(the shape of b(rho), eq. 2b-5)",
 }
 
 

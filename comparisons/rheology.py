@@ -149,6 +149,12 @@ def eq27_summary(per_phi: list[dict[str, object]],
              "n_runs": row["n_runs"],
              **{k: value(row[fit], k) for fit, k in _EQ27},
              **{f"{k}_err": value(row[fit], k, True) for fit, k in _EQ27},
+             # each law's own goodness of fit (the b(rho) shape is taken only where both
+             # the pressure and GSH's T_k = c_T v_s^2 describe their data)
+             **{f"{what}_{fit}": (row[fit].chi2 if what == "chi2" else
+                                  row[fit].n_points - len(row[fit].covariance))
+                if isinstance(row[fit], FitResult) else None
+                for fit in ("pressure", "T_k_gsh") for what in ("chi2", "dof")},
              "units": "P_c, pi_c in Pa; e_p, e_s in Pa s^2; c_T dimensionless (T_k = c_T v_s^2 "
                       "in m^2/s^2, v_s = |v*_ij| in 1/s); pi_c, e_s for sigma_s = |sigma*_ij|"}
             for row in per_phi]

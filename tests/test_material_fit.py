@@ -123,15 +123,20 @@ def test_the_table_says_what_is_assumed_and_what_is_not_determined(fitted):
     table = pd.read_csv(out / "identifiability.csv")
     status = dict(zip(table["name"], table["status"], strict=True))
     assert status["B_over_A"] == ASSUMED and status["f"] == ASSUMED
-    for name in ("b0", "b1", "a", "xi_T"):
+    for name in ("b0", "b1", "xi_T"):
         assert status[name] == NOT_DETERMINED
+    # b(rho)'s exponent a from e_p / c_T at the three densities (truth: the generating
+    # material's a); how b_ref splits between b0 and b1 is not resolved there
+    a = fit_material(summary, RHO_P)["a"]
+    assert status["a"] == DETERMINED and abs(a.value - TRUE.a) <= 3 * a.error, (a.value, a.error)
     needs = dict(zip(table["name"], table["note"], strict=True))
+    assert "both or neither" in needs["b0"]
     assert "T_g gradient" in needs["xi_T"]
     md = (out / "identifiability.md").read_text()
     assert "| xi_T | not determined |" in md and "B/A = 1.667" in md
     data = tomllib.loads((out / "material.toml").read_text())
     # what the data cannot support is absent from [material], never a default
-    assert not {"b0", "b1", "a", "xi_T"} & set(data["material"])
+    assert not {"b0", "b1", "xi_T"} & set(data["material"]) and "a" in data["material"]
     assert data["parameters"]["xi_T"]["status"] == NOT_DETERMINED
     assert data["parameters"]["Delta_c"]["interval"] == "profile likelihood"
     assert data["material"]["B_over_A"] == pytest.approx(5 / 3)
@@ -139,7 +144,7 @@ def test_the_table_says_what_is_assumed_and_what_is_not_determined(fitted):
 
 def test_the_material_loads_names_what_it_lacks_and_runs_in_a_scene(fitted, tmp_path, capsys):
     summary, out, _ = fitted
-    with pytest.raises(MaterialError, match=r"lacks \['b0', 'b1', 'a', 'xi_T'\].*T_g gradient"):
+    with pytest.raises(MaterialError, match=r"lacks \['b0', 'b1', 'xi_T'\].*T_g gradient"):
         Material.from_toml(out / "material.toml")
     b_ref = fit_material(summary, RHO_P)["b_ref"].value
     # the scene fills what the sweep did not determine, keeping b(rho_ref) (the gauge)

@@ -85,7 +85,7 @@ def _truth():
     f = TRUE.f(RHO_REF)
     return {"rho_cp": TRUE.rho_cp, "rho_lp": TRUE.rho_lp, "B0": TRUE.B0,
             "Delta_c": TRUE.Delta_c, "lam": TRUE.lam * f, "lam1": TRUE.lam1 * f,
-            "R_T": TRUE.R_T * f, "eta1": TRUE.eta1 * f}
+            "R_T": TRUE.R_T * f, "eta1": TRUE.eta1 * f, "a": TRUE.a}
 
 
 def test_the_material_is_recovered_within_its_errors(fitted):
@@ -93,7 +93,7 @@ def test_the_material_is_recovered_within_its_errors(fitted):
     summary, out, _ = fitted
     fm = FittedMaterial.from_toml(out / "material.toml")
     assert fm.rho_ref == pytest.approx(RHO_REF) and fm.rho_p == pytest.approx(RHO_P)
-    assert sorted(fm.undetermined) == ["a", "b0", "b1", "xi_T"]
+    assert sorted(fm.undetermined) == ["b0", "b1", "xi_T"]
     for name, truth in _truth().items():
         z = (fm.values[name] - truth) / fm.errors[name]
         assert abs(z) <= 3, (name, fm.values[name], truth, z)
@@ -123,10 +123,11 @@ def test_held_back_runs_of_the_same_material_are_predicted_within_errors(fitted)
         assert p.status == PREDICTED, (q, p.reason)
         assert abs(p.z[0]) < 3, (q, p.gsh, p.dem, p.z)
         assert p.gsh_err[0] > 0
-    # between the fitted phi f(rho) depends on b(rho)'s shape: mu_s is not predicted and says
-    # what would determine it; T_k = eta1 v_s^2 / (3 R_T rho) does not depend on it
+    # between the fitted phi f(rho) depends on b(rho)'s shape: its exponent a is fitted (e_p /
+    # c_T across the three densities) and the split of b_ref between b0 and b1 barely moves
+    # f there, so mu_s is predicted too; T_k = eta1 v_s^2 / (3 R_T rho) does not depend on it
     p = got[("h-between", "mu_s")]
-    assert p.status == NOT_PREDICTED and "b(rho)" in p.reason
+    assert p.status == PREDICTED and abs(p.z[0]) < 3, (p.reason, p.z)
     p = got[("h-between", "T_k")]
     assert p.status == PREDICTED and abs(p.z[0]) < 3
     # the time series: start-up stresses and cooling
