@@ -23,7 +23,8 @@ material, its primaries moved):
   quoted errors (``P`` at the transients' density then carries ``B``'s and ``Delta_c``'s
   errors apart, some 5 % where the plateau is known to 0.2 %: the description says so);
 * per tapping Gamma ``phi_cp`` and ``phi_lp``, per cessation ``tau``, per eq.-27 density
-  ``e_s``: independent, as the fit takes them.
+  ``e_s``, ``e_p`` and ``c_T`` (the last two make b(rho)'s shape,
+  :mod:`comparisons.material_shape`): independent, as the fit takes them.
 
 A component that moves no coefficient the material determines, nor the transients' ``B``
 (the placeholder of an undetermined ``B0`` is made from it,
@@ -72,10 +73,11 @@ FITTED = ("log_B", "log_Delta_c", "log_L1", "L_over_L1")
 #: the Birge ratio of that mean: a transient's ``(ln B, ln lambda1 f, ln lambda f, ln r)``,
 #: then the other sections' keys
 FEEDS = {"B": "B0", "lambda1_f": "lam1", "lambda_f": "lam", "strain_ratio": "strain_ratio",
-         "phi_cp": "rho_cp", "phi_lp": "rho_lp", "tau_gsh": "R_T", "e_s": "eta1"}
+         "phi_cp": "rho_cp", "phi_lp": "rho_lp", "tau_gsh": "R_T", "e_s": "eta1",
+         "e_p": "a", "c_T": "a"}
 #: the fit summary's list and the moved keys of each section but the transients'
 _PLAIN = {"tapping": ("compaction", ("phi_cp", "phi_lp")), "cessations": ("cooling", ("tau_gsh",)),
-          "eq. 27": ("eq27", ("e_s",))}
+          "eq. 27": ("eq27", ("e_s", "e_p", "c_T"))}
 _BIRGE = re.compile(r"Birge ratio sqrt\(chi\^2/dof\) = ([0-9.eE+]+)")
 #: the agreement of the summary's nominal material with the file's values and errors
 AGREE = 1e-9

@@ -191,3 +191,19 @@ def test_every_subcommand_argument_has_a_help_string():
                 and not (a.help or "").strip()]
     assert len(subs.choices) >= 10
     assert missing == []
+
+
+@pytest.mark.parametrize("args, needle", [
+    (["--cluster", "nothere.toml"], "--cluster nothere.toml: no such cluster file"),
+    (["--scheduler", "notaurl"], "--scheduler notaurl: not a scheduler address; allowed "
+                                 "tcp://HOST:PORT"),
+    (["--scheduler", "tcp://host:notaport"], "not a scheduler address"),
+])
+def test_a_bad_cluster_file_or_scheduler_address_is_one_line_exit_2(in_tmp, capsys, args,
+                                                                    needle):
+    """They exited 1 with a raw FileNotFoundError / ValueError (review of 2026-12-24)."""
+    from workbench.cli import main
+
+    assert main(["sweep", "ci", "--runs", "r", *args]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and needle in err[0] and "Error" not in err[0], err

@@ -663,6 +663,38 @@ def test_held_out_z_over_seeds_is_of_order_one_and_other_materials_are_flagged(t
     assert 0.7 < rms["P"] < 1.4 and 0.7 < rms["mu_s"] < 1.4 and 0.5 < rms["T_k"] < 1.4, rms
 
 
+@pytest.mark.slow
+def test_held_out_runs_between_the_fitted_densities_over_seeds(tmp_path):
+    """20 synthetic round trips (seeds 200-219, ~2.5 min): held-out steady runs at phi 0.595
+    and 0.605, between the fitted densities, where f(rho) needs b(rho)'s shape. Where the
+    fit determines the exponent a (14 of 20 seeds, measured 2026-12-24), P and mu_s are
+    predicted with z rms 0.76-0.98, max |z| 2.1; T_k in every seed, z rms 0.75-0.78 (eta1's
+    error is conservative). Where a is not determined they are not predicted, never guessed."""
+    z: dict[tuple[str, str], list[float]] = {}
+    for seed in range(200, 220):
+        out = tmp_path / str(seed)
+        tables = {"results": _steady(TRUE, FIT_POINTS, seed=seed),
+                  "transients": _transient(TRUE, "tr", 0.3, seed + 1),
+                  "cessation": _cessation(TRUE, "c", 4.0, seed + 2),
+                  "tapping": _tapping(TRUE, seed + 3)}
+        with mock.patch.object(report, "plots", NoPlots()):
+            summary = report.run_fits(tables, out)
+        write_material(summary, RHO_P, out)
+        fm = FittedMaterial.from_toml(out / "material.toml")
+        points = [("between", 0.595, 20.0), ("between2", 0.605, 50.0)]
+        got = _scalars(predict_tables(fm, {"results": _steady(TRUE, points, seed=1000 + seed)}))
+        for (run, q), p in got.items():
+            if q != "T_k" and "a" in fm.undetermined:
+                assert p.status == NOT_PREDICTED, (seed, run, q)
+                continue
+            assert p.status == PREDICTED, (seed, run, q, p.reason)
+            z.setdefault((run, q), []).append(float(p.z[0]))
+    assert len(z[("between", "mu_s")]) >= 10
+    for key, v in z.items():
+        rms = float(np.sqrt(np.mean(np.square(v))))
+        assert 0.5 < rms < 1.4 and max(map(abs, v)) < 4, (key, rms, v)
+
+
 def test_a_start_up_is_predicted_from_its_pressure_at_the_start_of_shear():
     """Delta_0 comes from the pressure at eps_s = 0 (u_s = 0 there, where the closed form
     starts); it came from the first sheared snapshot, which started the curve one snapshot

@@ -159,5 +159,5 @@ def register(sub) -> None:
     st = sub.add_parser("status", help="list the jobs of a runs directory by state "
                         "(created, running, finished, failed, interrupted, corrupt)")
     st.add_argument("runs", nargs="?", default="runs", help="runs directory (default runs/)")
-    st.add_argument("--json", action="store_true", help="one JSON object per job")
+    st.add_argument("--json", action="store_true", help="one JSON array, an object per job")
     st.set_defaults(func=cmd_status)

@@ -173,6 +173,36 @@ class LocalPool:
 CONNECT_TIMEOUT_S = 8.0
 
 
+def scheduler_address(address: Any) -> Any:
+    """A ``--scheduler`` address as Dask takes it: ``tcp://HOST:PORT`` (``HOST:PORT`` gets the
+    ``tcp://``); anything else that is a string is refused naming the form (a Dask object,
+    e.g. a ``LocalCluster``, passes through).
+
+    >>> scheduler_address("127.0.0.1:8786")
+    'tcp://127.0.0.1:8786'
+    >>> scheduler_address("notaurl")
+    Traceback (most recent call last):
+    ...
+    workbench.core.fields.Refusal: --scheduler notaurl: not a scheduler address; allowed tcp://HOST:PORT (or HOST:PORT), PORT 1-65535
+    """
+    from urllib.parse import urlsplit
+
+    if not isinstance(address, str):
+        return address
+    text = address if "://" in address else f"tcp://{address}"
+    why = (f"--scheduler {address}: not a scheduler address; allowed tcp://HOST:PORT (or "
+           "HOST:PORT), PORT 1-65535")
+    try:
+        parts = urlsplit(text)
+        port = parts.port
+    except ValueError:
+        raise Refusal(why) from None
+    if parts.scheme not in ("tcp", "tls", "inproc", "ucx", "ws", "wss") or not parts.hostname \
+            or not port:
+        raise Refusal(why)
+    return text
+
+
 def _probe(address: Any) -> None:
     """Refuse a ``tcp://host:port`` address that is no Dask scheduler, in seconds: one whose
     host refuses the connection (nothing listens; Dask's client would retry until its
@@ -227,6 +257,7 @@ class DaskExecutor:
             self._cluster = jobqueue_cluster(cluster_file)
             address = self._cluster
         if self._cluster is None:
+            address = scheduler_address(address)
             _probe(address)
         try:  # an unreachable scheduler is one line within seconds, not a raw OSError at 30 s
             self.client = Client(address, timeout=CONNECT_TIMEOUT_S)
@@ -269,7 +300,12 @@ def jobqueue_config(path: str | Path) -> tuple[str, int, dict[str, Any]]:
         memory = "64GB"
         walltime = "02:00:00"
     """
-    raw = tomllib.loads(Path(path).read_text())
+    try:
+        raw = tomllib.loads(Path(path).read_text())
+    except FileNotFoundError:
+        raise Refusal(f"--cluster {path}: no such cluster file") from None
+    except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError) as exc:
+        raise Refusal(f"--cluster {path}: not a TOML cluster file ({exc})") from None
     kind = raw.get("type")
     if kind not in JOBQUEUE_TYPES:
         raise Refusal(f"{path}: type = {kind!r}; allowed one of "
@@ -293,7 +329,7 @@ def jobqueue_cluster(path: str | Path):
         import dask_jobqueue
     except ImportError as exc:
         raise Refusal(f"{path}: a {cls_name} needs dask-jobqueue: pip install "
-                         "dask-jobqueue") from exc
+                         "'granular-workbench[jobqueue]' (or dask-jobqueue)") from exc
     cluster = getattr(dask_jobqueue, cls_name)(**options)
     cluster.scale(jobs=jobs)
     return cluster
