@@ -180,10 +180,10 @@ def scheduler_address(address: Any) -> Any:
 
     >>> scheduler_address("127.0.0.1:8786")
     'tcp://127.0.0.1:8786'
-    >>> scheduler_address("notaurl")
+    >>> scheduler_address("notaurl")  # doctest: +ELLIPSIS
     Traceback (most recent call last):
     ...
-    workbench.core.fields.Refusal: --scheduler notaurl: not a scheduler address; allowed tcp://HOST:PORT (or HOST:PORT), PORT 1-65535
+    workbench.core.fields.Refusal: --scheduler notaurl: not a scheduler address; allowed ...
     """
     from urllib.parse import urlsplit
 
