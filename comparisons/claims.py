@@ -27,6 +27,8 @@ from typing import Any
 
 import pandas as pd
 
+from gsh_model.critical import convex_strain_ratio_limit, steady_T_k_coefficient
+
 from .claims_laws import eq27, mu_ihat_vs_mu_i
 from .claims_stats import (
     FAILS,
@@ -116,7 +118,7 @@ def _check_c_T(fm: Any) -> tuple[str, Chi2] | None:
            float(m.group(1)) if m else (fm.rho_ref / fm.rho_p if fm.rho_ref else None))
     if phi is None:
         return None
-    pred = v["eta1"] / (3.0 * v["R_T"] * phi * fm.rho_p)
+    pred = steady_T_k_coefficient(v["eta1"], v["R_T"], phi * fm.rho_p)
     pe = pred * math.hypot(e["eta1"] / v["eta1"], e["R_T"] / v["R_T"])
     z = (float(row["value"]) - pred) / math.hypot(float(row["error"]), pe)
     return (f"the material's check_c_T at phi {phi:g}: measured c_T "
@@ -242,7 +244,7 @@ def approach_3b6(summary: dict | None, fm: Any, preds: list[Prediction]) -> dict
                          f"p = {c.p:.2g})")
     if fm is not None and {"lam", "Delta_c", "B_over_A"} <= set(fm.values):
         r = 1.0 / (fm.values["lam"] * fm.values["Delta_c"])
-        lim = math.sqrt(2 * fm.values["B_over_A"])
+        lim = convex_strain_ratio_limit(fm.values["B_over_A"])
         parts.append(f"material u_c/Delta_c = 1/(lam Delta_c) = {r:.3g} at rho_ref "
                      f"({'inside' if r < lim else 'outside'} the convex region, limit "
                      f"{lim:.3g})")

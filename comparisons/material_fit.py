@@ -64,7 +64,7 @@ from dataclasses import asdict
 from pathlib import Path
 from typing import Any
 
-from gsh_model.critical import mu1_of_strain_ratio
+from gsh_model.critical import mu1_of_strain_ratio, steady_T_k_coefficient
 from gsh_model.material import B_OVER_A_PAPER, Material
 from gsh_model.toml_io import dumps
 from workbench.core.atomic import atomic_write
@@ -187,7 +187,7 @@ def _checks(summary: dict[str, Any], out: dict[str, Parameter], ref: Reference |
            and finite(r.get("c_T_err"))]
     if "b_ref" in out and c_T and ref is not None:
         row = min(split(c_T, ref, tol)[0] or c_T, key=lambda r: abs(r["phi"] - ref.phi))
-        pred = out["eta1"].value / (3.0 * out["R_T"].value * row["phi"] * dens)
+        pred = steady_T_k_coefficient(out["eta1"].value, out["R_T"].value, row["phi"] * dens)
         pe = pred * out["b_ref"].error / out["b_ref"].value
         checks["check_c_T"] = Parameter(
             "check_c_T", DERIVED, "", row["c_T"], row["c_T_err"],

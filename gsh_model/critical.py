@@ -113,6 +113,28 @@ def mu1_of_strain_ratio(r, B_over_A):
     return 2.0 * r / B_over_A / (1.0 + r * r / (2.0 * B_over_A))
 
 
+def convex_strain_ratio_limit(B_over_A):
+    """The largest ``u_s / Delta`` of the convex region (eq. 2b-3), ``sqrt(2 B/A)``, where
+    :func:`mu1_of_strain_ratio` peaks.
+
+    >>> round(convex_strain_ratio_limit(2.0), 12)
+    2.0
+    """
+    return math.sqrt(2.0 * B_over_A)
+
+
+def steady_T_k_coefficient(eta1, R_T, rho):
+    """``c_T`` of the steady ``T_k = c_T v_s^2``: ``T_g = f v_s`` (eq. TgVs) with
+    ``f^2 = eta1 / (R_T b rho)`` (eq. ath-f) and ``T_k = b T_g^2 / 3``
+    (:func:`gsh_model.thermo.kinetic_temperature`), so ``c_T = b f^2 / 3 = eta1 / (3 R_T rho)``:
+    ``b`` drops out.
+
+    >>> round(steady_T_k_coefficient(0.3, 2.0, 1500.0) * 1e5, 9)
+    3.333333333
+    """
+    return eta1 / (3.0 * R_T * rho)
+
+
 def strain_ratio_of_mu1(mu1, B_over_A):
     """The inverse of :func:`mu1_of_strain_ratio` on the convex branch
     (``r <= sqrt(2 B/A)``): ``r = (2 - sqrt(4 - 2 k mu1^2)) / mu1``; ``mu1`` must lie in
