@@ -504,3 +504,16 @@ def test_engine_warnings_reach_the_console_and_the_summary(toy, tmp_path, capsys
         assert "toy" in line and "LIGGGHTS" in line
     (job,) = (tmp_path / "runs").glob("toy-preset-*")
     assert warning in json.loads((job / "summary.json").read_text())["warnings"]
+
+
+def test_verbose_says_what_the_runner_does(toy, tmp_path, capsys):
+    """``-v`` adds progress notes (it added only tracebacks): the launch with its command, a
+    cached job, a resumed one; without ``-v`` none of them."""
+    runs = ["--runs", str(tmp_path / "runs")]
+    assert main(["-v", "run", "toy-preset", *runs]) == 0
+    err = capsys.readouterr().err
+    assert "launching" in err and "in.deck" in err, err
+    assert main(["-v", "run", "toy-preset", *runs]) == 0
+    assert "finished before, its summary verified: nothing to run" in capsys.readouterr().err
+    assert main(["run", "toy-preset", *runs]) == 0
+    assert "nothing to run" not in capsys.readouterr().err

@@ -11,6 +11,7 @@ the end summary lists it with its log tail. The tables, fits and ``sweep.json`` 
 from __future__ import annotations
 
 import json
+import logging
 import sys
 import time
 from collections import Counter
@@ -29,6 +30,8 @@ from .collect import FLOW_TABLES, collect
 from .executors import make_executor
 from .sweep import Sweep, SweepError, held_out_conflicts
 from .worker import execute_job
+
+log = logging.getLogger("workbench.pipeline")
 
 
 def _needs_extension(job, targets: list[str]) -> bool:
@@ -125,6 +128,8 @@ def _run_planned(sweep: Sweep, runs: Path, out: Path, jobs, np, scheduler, clust
     for engine in {e["job"].engine.name: e["job"].engine for e in pending}.values():
         engine.check_available()  # refused before anything runs
     counts = Counter(e["state"] for e in entries)
+    log.info("sweep %s: %d jobs planned in %s: %s", sweep.name, len(entries), runs,
+             ", ".join(f"{n} {state}" for state, n in sorted(counts.items())))
     records: list[dict[str, Any]] = []
     t_plan = time.time() - t_start
     if pending:

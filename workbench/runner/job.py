@@ -181,6 +181,8 @@ def run_job(job: Job, profile: Profile | None = None, progress: bool = True,
         if not force:
             summary = cached_summary(job)
             if summary is not None:
+                log.info("%s: finished before, its summary verified: nothing to run",
+                         job.path)
                 return dataclasses.replace(summary, cached=True)
         return _run(job, profile, progress, timeout, force)
 
@@ -200,6 +202,8 @@ def _run(job: Job, profile: Profile, progress: bool, timeout: float | None,
     elif resume and _prepared(job):
         deck, resumed = resume.deck, True  # the preparation finished before: skip it
     cmd = profile.command(deck)
+    log.info("%s: %s %s", job.path, "resuming from the prepared packing:" if resumed else
+             "launching", " ".join(cmd))
     engine_version = job.engine.version()
     job.dir.set_state("created", scene=job.scene.name, kind=job.scene.kind,
                       engine=job.engine.name, command=cmd, np=profile.np,
