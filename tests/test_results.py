@@ -6,6 +6,8 @@ from __future__ import annotations
 
 import json
 
+import pytest
+
 import workbench
 from workbench.runner import plan_job, run_job
 from workbench.scenes import load_scene
@@ -23,7 +25,9 @@ def test_open_runs_finds_runs_by_parameter_and_open_job_reads_them(toy, tmp_path
     sel = runs.find(protocol__value=2.0, numerics__seed=2)
     assert len(sel) == 1 and sel.table["doubled"].tolist() == [4.0]
     assert len(runs.find(protocol__value=2)) == 2  # an int matches the float column
-    assert len(runs.find(no__such=1)) == 0
+    with pytest.raises(KeyError, match=r"no column 'protocol.valu' in these runs \(closest: "
+                                        r"protocol.value"):
+        runs.find(protocol__valu=2)   # a typo selected nothing, silently
     job = workbench.open_job(sel.table["path"][0])
     assert job.summary.doubled == 4.0 and job.scene["numerics"]["seed"] == 2
     assert job.plan.value == 2.0 and job.state == "finished" and "LIGGGHTS" in job.log_tail()

@@ -94,8 +94,9 @@ class Runs:
     def find(self, **params: Any) -> Runs:
         """The rows whose scene values (or summary values) match ``params``: a dotted key is
         written with ``__`` (``protocol__shear_rate=30``); floats compare to 1e-12
-        relative, and an int matches a float column. A parameter no row has selects nothing.
-        Returns a new :class:`Runs` (the rows renumbered from 0).
+        relative, and an int matches a float column; a key that is no column of the table is
+        a :class:`KeyError` naming the closest ones (it selected nothing, silently). Returns a
+        new :class:`Runs` (the rows renumbered from 0).
 
         >>> import tempfile
         >>> from workbench.examples import example_shear_job
@@ -105,14 +106,24 @@ class Runs:
         ...                                     "numerics.seed": seed}, P=rate**2 / 10)
         ...     runs = open_runs(tmp)
         ...     print(len(runs.find(protocol__shear_rate=30)),
-        ...           runs.find(protocol__shear_rate=30, numerics__seed=2).table["P"].tolist(),
-        ...           len(runs.find(no__such_key=1)))
-        2 [90.0] 0
+        ...           runs.find(protocol__shear_rate=30, numerics__seed=2).table["P"].tolist())
+        2 [90.0]
+        >>> runs.find(protocol__shear_rat=30)  # doctest: +ELLIPSIS
+        Traceback (most recent call last):
+        ...
+        KeyError: "find(protocol__shear_rat=...): no column 'protocol.shear_rat' in these runs ..."
         """
         mask = pd.Series(True, index=self.table.index)
         for key, value in params.items():
             col = key.replace("__", ".")
             if col not in self.table:
+                if len(self.table):  # a typo selected nothing silently
+                    import difflib
+
+                    near = difflib.get_close_matches(col, list(map(str, self.table.columns)),
+                                                     n=3, cutoff=0.6)
+                    raise KeyError(f"find({key}=...): no column {col!r} in these runs"
+                                   + (f" (closest: {', '.join(near)})" if near else ""))
                 mask &= False
                 continue
             column = self.table[col]
