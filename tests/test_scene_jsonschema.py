@@ -48,6 +48,7 @@ def test_the_schema_is_valid_json_schema_and_every_preset_passes_it(capsys):
     ("ci-tap", ("protocol", "shear_rate"), 30.0),          # a shear key in a tapping scene
     ("ci-shear", ("scene", "name"), "../escape"),          # unsafe name
     ("ci-shear", ("particles", "count"), "many"),          # wrong type
+    ("ci-shear", ("outputs", "observables"), ["vtk", "nope"]),  # no such observable
 ])
 def test_what_the_workbench_refuses_the_schema_refuses(capsys, preset, key, value):
     validator = jsonschema.Draft202012Validator(_cli_schema(capsys))

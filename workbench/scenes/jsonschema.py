@@ -69,6 +69,10 @@ def scene_json_schema() -> dict[str, Any]:
     props["scene"]["properties"]["kind"]["enum"] = [k.name for k in kinds]
     props["scene"]["properties"]["name"]["pattern"] = f"^{NAME_PATTERN}$"
     props["scene"]["required"] = ["kind"]
+    # the observables a scene may ask for depend on its kind: the union here, each kind's own
+    # in its if/then below (the workbench's validation says which kind lacks one)
+    props["outputs"]["properties"]["observables"]["items"]["enum"] = sorted(
+        {o for k in kinds for o in k.observables})
     return {
         "$schema": "https://json-schema.org/draft/2020-12/schema",
         "$id": "https://granular-workbench.invalid/scene.schema.json",
