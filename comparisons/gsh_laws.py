@@ -87,12 +87,12 @@ def ep_over_cT(rho, s: float, a: float, rho_cp: float, rho_ref: float) -> np.nda
     >>> [round(float(x), 6) for x in r]
     [2100.0, 2250.0]
     """
-    from gsh_model import Material
+    from gsh_model.material import b_of_rho, db_drho_of_rho, g_p_of_rho
 
     b0, b1 = shape_b(1.0, s, a, rho_cp, rho_ref)
-    d = Material.default()
-    m = d.replace(b0=b0, b1=b1, a=a, rho_cp=rho_cp, rho_lp=min(d.rho_lp, 0.9 * rho_cp))
-    return np.array([3.0 * m.g_p(x) / m.b(x) for x in np.atleast_1d(np.asarray(rho, float))])
+    x = np.atleast_1d(np.asarray(rho, float))
+    g_p = g_p_of_rho(x, db_drho_of_rho(x, b0, b1, a, rho_cp))
+    return 3.0 * g_p / b_of_rho(x, b0, b1, a, rho_cp)
 
 
 def stresses_3b6(eps_s, B, b_over_a, Delta_c, Delta0, L, L1, u_c=None):

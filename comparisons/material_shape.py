@@ -100,7 +100,13 @@ def b_shape_rows(eq27: list[dict[str, Any]], rho_cp: Parameter, b_ref: Parameter
     def model(x, log_s, a):
         return ep_over_cT(x, math.exp(log_s), a, cp, rho_ref)
 
-    starts = [[math.log(s), a] for s in (0.1, 3.0, 100.0) for a in (0.2, 0.5, 0.8)]
+    # start from the best of a coarse grid (a least-squares run per start cost 0.16 s in all,
+    # and the predictive errors refit the material per Monte Carlo draw)
+    grid = [(ls, a) for ls in np.linspace(math.log(1e-4), math.log(1e4), 17)
+            for a in np.linspace(0.05, 0.95, 10)]
+    cost = [float(np.sum(((model(rho, ls, a) - y) / err) ** 2)) for ls, a in grid]
+    order = np.argsort(cost)
+    starts = [list(grid[i]) for i in order[:2]]
     try:
         fit = fit_best(model, rho, y, err, starts=starts, names=["log_s", "a"],
                        bounds=([math.log(1e-4), 1e-3], [math.log(1e4), 0.999]),

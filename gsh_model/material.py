@@ -80,6 +80,27 @@ def _value(c: Coefficient, rho: float) -> float:
     return float(c(rho)) if callable(c) else float(c)
 
 
+
+def b_of_rho(rho, b0: float, b1: float, a: float, rho_cp: float):
+    """eq. 2b-5, first form: ``b(rho) = b1/rho + b0 (1 - rho/rho_cp)^a`` (floats or arrays,
+    ``0 < rho < rho_cp``; :meth:`Material.b` checks the domain). The one home of the law, so
+    that a fit over many densities need not build a Material per evaluation.
+
+    >>> round(float(b_of_rho(1500.0, 0.0, 3.0, 0.5, 1600.0)), 12)
+    0.002
+    """
+    return b1 / rho + b0 * (1.0 - rho / rho_cp) ** a
+
+
+def db_drho_of_rho(rho, b0: float, b1: float, a: float, rho_cp: float):
+    """``db/drho`` of :func:`b_of_rho`, analytic."""
+    return -b1 / rho**2 - b0 * a / rho_cp * (1.0 - rho / rho_cp) ** (a - 1.0)
+
+
+def g_p_of_rho(rho, db_drho):
+    """``g_p = P_T / T_g^2 = -(rho^2 / 2) db/drho`` (eq. 2b-5-2; :meth:`Material.g_p`)."""
+    return -0.5 * rho**2 * db_drho
+
 @dataclass(frozen=True)
 class Material:
     """Coefficients of the minimalist GSH.
@@ -266,14 +287,13 @@ class Material:
         """``b(rho) = b1/rho + b0 (1 - rho/rho_cp)^a`` (eq. 2b-5, first form)."""
         if not 0 < rho < self.rho_cp:
             raise DomainError(f"rho = {rho:.6g} outside 0 < rho < rho_cp = {self.rho_cp:.6g}")
-        return self.b1 / rho + self.b0 * (1.0 - rho / self.rho_cp) ** self.a
+        return b_of_rho(rho, self.b0, self.b1, self.a, self.rho_cp)
 
     def db_drho(self, rho: float) -> float:
         """``db/drho``, analytic."""
         if not 0 < rho < self.rho_cp:
             raise DomainError(f"rho = {rho:.6g} outside 0 < rho < rho_cp = {self.rho_cp:.6g}")
-        return (-self.b1 / rho**2
-                - self.b0 * self.a / self.rho_cp * (1.0 - rho / self.rho_cp) ** (self.a - 1.0))
+        return db_drho_of_rho(rho, self.b0, self.b1, self.a, self.rho_cp)
 
     def g_p(self, rho: float) -> float:
         """``P_T / T_g^2 = -(rho^2 / 2) db/drho`` (eq. 2b-5-2).
@@ -281,7 +301,7 @@ class Material:
         Expanded: ``(rho^2/2) [b1/rho^2 + (a b0 / rho_cp^a) (rho_cp - rho)^(a-1)]``; the
         paper's eq. 2b-5 writes ``b0`` for ``a b0 / rho_cp^a`` (the constant is absorbed).
         """
-        return -0.5 * rho**2 * self.db_drho(rho)
+        return g_p_of_rho(rho, self.db_drho(rho))
 
     def dg_p_drho(self, rho: float) -> float:
         """``dg_p/drho``, analytic."""
