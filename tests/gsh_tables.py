@@ -10,6 +10,9 @@ different densities."""
 
 from __future__ import annotations
 
+import contextlib
+from unittest import mock
+
 import numpy as np
 import pandas as pd
 
@@ -107,6 +110,18 @@ class NoPlots:
 
     def __getattr__(self, name):
         return lambda *args, **kwargs: None
+
+
+@contextlib.contextmanager
+def no_plots():
+    """No figure drawn while a fit runs: ``comparisons.plots`` by :class:`NoPlots` and the
+    local-exponent figure of ``comparisons.exponent_report`` (1.5 s a fit; the plots are tested
+    in tests/test_plots.py)."""
+    from comparisons import exponent_report, report
+
+    with mock.patch.object(report, "plots", NoPlots()), \
+            mock.patch.object(exponent_report, "plot_local", lambda *a, **k: None):
+        yield
 
 
 def ar1_noise(rng: np.random.Generator, n: int, r: float = 0.8) -> np.ndarray:

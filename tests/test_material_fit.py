@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import json
 import tomllib
-from unittest import mock
 
 import numpy as np
 import pandas as pd
@@ -16,8 +15,8 @@ import pytest
 from gsh_tables import (  # noqa: I001  (the tests' own helper module)
     RHO_P,
     RHO_REF,
-    NoPlots,
     cessation_table,
+    no_plots,
     steady_table,
     tapping_table,
     transient_table,
@@ -64,7 +63,7 @@ def fitted(tmp_path_factory):
     out = tmp_path_factory.mktemp("fits")
     tables = {"results": _steady(TRUE), "transients": _transient(TRUE),
               "cessation": _cessation(TRUE), "tapping": _tapping(TRUE)}
-    with mock.patch.object(report, "plots", NoPlots()):   # tested in test_plots (slow)
+    with no_plots():   # tested in test_plots (slow)
         summary = report.run_fits(tables, out)
     files = write_material(summary, RHO_P, out)
     return summary, out, files
@@ -172,7 +171,7 @@ def test_fit_command_writes_the_material(tmp_path, capsys):
     path = tmp_path / "results.csv"
     _steady(TRUE).to_csv(path, index=False)
     out = tmp_path / "fits"
-    with mock.patch.object(report, "plots", NoPlots()):
+    with no_plots():
         assert main(["fit", str(path), "--out", str(out), "--material"]) == 0
     assert "fitted material" in capsys.readouterr().out
     data = tomllib.loads((out / "material.toml").read_text())

@@ -8,15 +8,14 @@ run (the module fixture); each test fits the material on the part of the summary
 from __future__ import annotations
 
 import tomllib
-from unittest import mock
 
 import numpy as np
 import pandas as pd
 import pytest
 from gsh_tables import (  # noqa: I001  (the tests' own helper module)
     RHO_P,
-    NoPlots,
     cessation_table,
+    no_plots,
     steady_table,
     tapping_table,
     transient_table,
@@ -60,7 +59,7 @@ def sweep(tmp_path_factory):
               "cessation": pd.concat([cessation_table(TRUE, rid, 4.0, 2 + i, phi=phi)
                                       for i, (rid, phi) in enumerate(CESSATIONS.items())]),
               "tapping": tapping_table(TRUE, "tap", 3)}
-    with mock.patch.object(report, "plots", NoPlots()):   # plots: tested in test_plots
+    with no_plots():   # plots: tested in test_plots
         summary = report.run_fits(tables, out)
     return summary, out
 

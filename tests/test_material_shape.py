@@ -6,11 +6,9 @@ then with noise through the whole fit chain of tests/gsh_tables.py); the materia
 
 from __future__ import annotations
 
-from unittest import mock
-
 import numpy as np
 import pytest
-from gsh_tables import RHO_P, NoPlots, steady_table, tapping_table  # noqa: I001
+from gsh_tables import RHO_P, no_plots, steady_table, tapping_table  # noqa: I001
 
 from comparisons import report
 from comparisons.material_fit import fit_material
@@ -91,7 +89,7 @@ def test_the_exponent_a_covers_the_truth_over_seeds_through_the_whole_fit(tmp_pa
     for seed in range(20):
         tables = {"results": steady_table(TRUE, points, 0.003, 500 + seed),
                   "tapping": tapping_table(TRUE, "tap", 600 + seed)}
-        with mock.patch.object(report, "plots", NoPlots()):
+        with no_plots():
             summary = report.run_fits(tables, tmp_path / str(seed))
         m = fit_material(summary, RHO_P)
         assert m["b0"].status == m["b1"].status

@@ -8,7 +8,6 @@ through fit -> material -> predict."""
 from __future__ import annotations
 
 import json
-from unittest import mock
 
 import numpy as np
 import pandas as pd
@@ -16,8 +15,8 @@ import pytest
 from gsh_tables import (  # noqa: I001  (the tests' own helper module)
     RHO_P,
     RHO_REF,
-    NoPlots,
     cessation_table,
+    no_plots,
     steady_table,
     tapping_table,
     transient_table,
@@ -74,7 +73,7 @@ def fitted(tmp_path_factory):
     out = tmp_path_factory.mktemp("fits")
     tables = {"results": _steady(TRUE, FIT_POINTS), "transients": _transient(TRUE, "tr", 0.3, 1),
               "cessation": _cessation(TRUE, "c", 4.0, 2), "tapping": _tapping(TRUE)}
-    with mock.patch.object(report, "plots", NoPlots()):   # plots: tested in test_plots
+    with no_plots():   # plots: tested in test_plots
         summary = report.run_fits(tables, out)
     write_material(summary, RHO_P, out)
     return summary, out, tables
@@ -647,7 +646,7 @@ def test_held_out_z_over_seeds_is_of_order_one_and_other_materials_are_flagged(t
                   "transients": _transient(TRUE, "tr", 0.3, seed + 1),
                   "cessation": _cessation(TRUE, "c", 4.0, seed + 2),
                   "tapping": _tapping(TRUE, seed + 3)}
-        with mock.patch.object(report, "plots", NoPlots()):
+        with no_plots():
             summary = report.run_fits(tables, out)
         write_material(summary, RHO_P, out)
         fm = FittedMaterial.from_toml(out / "material.toml")
@@ -677,7 +676,7 @@ def test_held_out_runs_between_the_fitted_densities_over_seeds(tmp_path):
                   "transients": _transient(TRUE, "tr", 0.3, seed + 1),
                   "cessation": _cessation(TRUE, "c", 4.0, seed + 2),
                   "tapping": _tapping(TRUE, seed + 3)}
-        with mock.patch.object(report, "plots", NoPlots()):
+        with no_plots():
             summary = report.run_fits(tables, out)
         write_material(summary, RHO_P, out)
         fm = FittedMaterial.from_toml(out / "material.toml")
