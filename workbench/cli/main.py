@@ -23,12 +23,13 @@ from .cg import register as register_cg
 from .fit import register as register_fit
 from .gsh import register as register_gsh
 from .predict import register as register_predict
+from .profiles import register as register_profiles
 from .run import register as register_run
 from .sweep import register as register_sweep
 
 #: each capability registers its subcommands
-COMMANDS = (register_run, register_sweep, register_fit, register_predict, register_cg,
-            register_gsh)
+COMMANDS = (register_run, register_sweep, register_fit, register_predict, register_profiles,
+            register_cg, register_gsh)
 
 
 class _Parser(argparse.ArgumentParser):

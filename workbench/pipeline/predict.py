@@ -93,7 +93,7 @@ def _fit_of(material: Path) -> tuple[dict | None, pd.DataFrame | None]:
     return summary, train
 
 
-def _load(material: Path):
+def load_material(material: Path):
     """The fitted material of a file, checked; a bad one is a :class:`Refusal`."""
     from comparisons.fitted_material import FittedMaterial, FittedMaterialError, check_material
 
@@ -114,7 +114,7 @@ def predict_tables_with(material: Path, tables: dict[str, pd.DataFrame], out: Pa
     from comparisons.predict_report import write_predictions
     from comparisons.predict_unscored import scored_rows
 
-    fm = _load(material)
+    fm = load_material(material)
     if fm.rho_p is None and tables.get("results") is not None:
         fm.rho_p = float(tables["results"]["rho_p"].median())
     summary, train = _fit_of(material)
@@ -209,7 +209,7 @@ def predict_runs(runs: str | Path, material: str | Path, out: str | Path = "pred
     if not material.exists():
         raise Refusal(f"{material}: no such material file")
     if material.is_file():  # refused before any job is read
-        _load(material)
+        load_material(material)
     dirs = job_dirs if job_dirs is not None else selected_jobs(runs, select or {})
     tables, _ = gather(dirs)
     tables = {k: v for k, v in tables.items() if k in TABLES}
@@ -226,5 +226,5 @@ def predict_runs(runs: str | Path, material: str | Path, out: str | Path = "pred
                             {"runs": str(runs), "select": select or {}})
 
 
-__all__ = ["ONCE", "parse_select", "predict_gathered", "predict_once", "predict_runs",
-           "predict_tables_with", "selected_jobs"]
+__all__ = ["ONCE", "load_material", "parse_select", "predict_gathered", "predict_once",
+           "predict_runs", "predict_tables_with", "selected_jobs"]

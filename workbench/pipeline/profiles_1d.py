@@ -21,6 +21,7 @@ from comparisons.profiles import (
     compare_profile,
     plot_profiles,
 )
+from comparisons.profiles_fitted import compare_fitted
 
 
 def profile_blocks(job, n_blocks: int = 8) -> pd.DataFrame:
@@ -103,12 +104,18 @@ def read_profile(job, errors: pd.DataFrame | str | Path | None = None,
 
 
 def run_profiles(jobs, out: str | Path, material=None, errors: dict | None = None,
-                 n_blocks: int = 8) -> dict[str, Any]:
+                 n_blocks: int = 8, fitted=None) -> dict[str, Any]:
     """The 1-D comparison of every shear job in ``jobs`` (paths or job records) into ``out``:
     ``profiles_1d.{csv,md,tex}`` (one row per run; a run that cannot be compared keeps its row
     with the error), ``profiles_1d.png``, ``profiles_1d_reports.json`` (the fit reports).
-    ``errors``: run_id or path -> a :func:`profile_blocks` table (CSV) to use instead of the dump.
-    Not (yet) a ``workbench fit`` section: the collected tables carry no job paths or bins."""
+    ``material``: a ``gsh_model.Material`` (default ``Material.default()``); ``fitted``: a
+    :class:`~comparisons.fitted_material.FittedMaterial` instead, whose undetermined
+    coefficients are tested for (:mod:`comparisons.profiles_fitted`).
+    ``errors``: run_id or path -> a :func:`profile_blocks` table (CSV) to use instead of the
+    dump; otherwise the batch-means errors are read from, or written to,
+    ``out/profile_errors/<run_id>.b<n_blocks>.csv`` (a second call reads the dump no more).
+    Not a ``workbench fit`` section (the collected tables carry no job paths or bins):
+    ``workbench profiles RUNS --material`` runs it (:func:`profiles_of_runs`)."""
     import json
 
     from comparisons.tables import write_table
@@ -125,12 +132,19 @@ def run_profiles(jobs, out: str | Path, material=None, errors: dict | None = Non
         job = open_job(j) if isinstance(j, (str, Path)) else j
         err = errors.get(job.run_id, errors.get(str(job.path)))
         try:
-            c = compare_profile(read_profile(job, err, n_blocks), material)
+            err = err if err is not None else _cached_errors(job, out, n_blocks)
+            prof = read_profile(job, err, n_blocks)
+            if fitted is not None:
+                fc = compare_fitted(prof, fitted)
+                c, row = fc.comparison, fc.row()
+            else:
+                c = compare_profile(prof, material)
+                row = c.row()
         except (ValueError, FitError) as exc:
             rows.append({"run_id": job.run_id, "error": str(exc)})
             continue
         comps.append(c)
-        rows.append(c.row())
+        rows.append(row)
         reports[c.shape_fit.model] = c.shape_fit.report
         if isinstance(c.xi_fit, FitResult):
             reports[c.xi_fit.model] = c.xi_fit.report
@@ -146,3 +160,57 @@ def run_profiles(jobs, out: str | Path, material=None, errors: dict | None = Non
     atomic_write(out / "profiles_1d_reports.json",
                  json.dumps(reports, indent=2, default=str) + "\n")
     return {"rows": rows, "files": files + [str(out / "profiles_1d_reports.json")]}
+
+
+def _cached_errors(job, out: Path, n_blocks: int) -> pd.DataFrame | Path:
+    """The job's :func:`profile_blocks` table: ``out/profile_errors/<run_id>.b<n_blocks>.csv``
+    where an earlier call wrote it (the run_id is the hash of the job's inputs), else made
+    from the dump and written there."""
+    from workbench.core.atomic import atomic_write
+
+    path = out / "profile_errors" / f"{job.run_id}.b{n_blocks}.csv"
+    if path.is_file():
+        return path
+    table = profile_blocks(job, n_blocks)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    atomic_write(path, table.to_csv(index=False))
+    return table
+
+
+def has_wall_profile(job) -> bool:
+    """Whether ``job`` is plane shear between walls with a ``profiles.csv`` (what
+    :func:`read_profile` reads)."""
+    return job.profiles is not None and getattr(job.plan, "geometry", None) == "walls"
+
+
+def profiles_of_runs(runs: str | Path, material: str | Path, out: str | Path = "profiles",
+                     select: dict[str, Any] | None = None) -> dict[str, Any]:
+    """``workbench profiles``: the 1-D comparison (:func:`run_profiles`) of the finished
+    plane-shear jobs of ``runs`` matching ``select`` with the fitted material in the file
+    ``material`` (a ``material.toml`` of ``workbench fit --material``), into ``out``. Jobs of
+    another kind or geometry are named in ``skipped``. Bad input raises
+    :class:`~workbench.core.fields.Refusal` before any job is read."""
+    from workbench import open_job
+    from workbench.core.fields import Refusal
+
+    from .predict import load_material
+    from .select_jobs import selected_jobs
+
+    material, out = Path(material), Path(out)
+    if material.is_dir():
+        raise Refusal(f"{material}: a folder; give one flow's material.toml (e.g. "
+                      f"{material}/liggghts-walls/material.toml)")
+    fm = load_material(material)
+    jobs, skipped = [], []
+    for d in selected_jobs(Path(runs), select or {}):
+        job = open_job(d)
+        (jobs if has_wall_profile(job) else skipped).append(job)
+    if not jobs:
+        raise Refusal(f"{runs}: no selected finished job is plane shear between walls with a "
+                      "profiles.csv (the 1-D comparison needs one)")
+    if fm.rho_p is None:
+        fm.rho_p = float(jobs[0].plan.rho_p)
+    res = run_profiles(jobs, out, fitted=fm)
+    res.update(material=str(material), runs=str(runs), select=select or {},
+               skipped=[j.run_id for j in skipped])
+    return res
