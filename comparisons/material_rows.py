@@ -34,8 +34,15 @@ def usable_taps(taps: list[dict], p_fail: float) -> tuple[list[dict], list[str]]
     * its chi-square is inconsistent with its noise (p < ``p_fail``): a law that does not
       describe the data gives no coefficient (review of 2026-12-24: rho_cp and rho_lp had
       been "determined" from a fit with chi^2/dof = 29, AIC 795 against the inverse log's 87);
-    * its ``phi_cp`` lies (by more than 2 errors) below a packing fraction the tapping itself
-      reached: an end point the grains have passed is not one.
+    * its ``phi_cp`` lies below a packing fraction the tapping itself reached: an end point
+      the grains have passed is not one. "Below" is a one-sided test at ``p_fail``, as the
+      other gates: ``z = (phi_final - phi_cp) / hypot(phi_cp_err, phi_final_err)`` of each
+      tapping run's last snapshot, ``phi_final_err`` its snapshot noise (the fit's
+      ``phi_error``). (Against the bare ``phi_cp + 2 phi_cp_err`` the gate refused correct
+      data: one snapshot's noise, 2e-4, is four times ``phi_cp``'s error, and a run that had
+      reached ``phi_cp`` ended above that bound in 17 of 40 seeded gsh_model tapping runs;
+      review of 2026-12-24.) A row without ``phi_final_err`` (an older summary) is judged on
+      ``phi_cp_err`` alone.
 
     A row without the goodness of fit (an older fit summary) is kept, and said to be unchecked.
 
@@ -43,11 +50,16 @@ def usable_taps(taps: list[dict], p_fail: float) -> tuple[list[dict], list[str]]
     ...                         "phi_cp": 0.63, "phi_cp_err": 0.001, "phi_final": 0.62}], 0.0027)
     >>> ok, why[0].startswith("Gamma 2: the GSH compaction fit is inconsistent")
     ([], True)
+    >>> row = {"gamma": 2.0, "phi_cp": 0.632, "phi_cp_err": 5e-5, "phi_final": 0.6323}
+    >>> [len(usable_taps([{**row, "phi_final_err": e}], 0.0027)[0]) for e in (2e-4, 5e-5)]
+    [1, 0]
     """
     from scipy.stats import chi2 as chi2_dist
+    from scipy.stats import norm
 
-    reached = max((c.get("phi_final") for c in taps if finite(c.get("phi_final"))),
-                  default=float("nan"))
+    z_fail = float(norm.isf(p_fail))
+    finals = [(c["phi_final"], c.get("phi_final_err") or 0.0) for c in taps
+              if finite(c.get("phi_final"))]
     ok, why = [], []
     for c in taps:
         chi2, dof = c.get("chi2_gsh"), c.get("dof_gsh")
@@ -57,10 +69,13 @@ def usable_taps(taps: list[dict], p_fail: float) -> tuple[list[dict], list[str]]
                 why.append(f"Gamma {c['gamma']:g}: the GSH compaction fit is inconsistent with "
                            f"its data (chi^2/dof = {chi2:.4g}/{dof:g}, p = {p:.2g})")
                 continue
-        if finite(reached) and c["phi_cp"] + 2 * c["phi_cp_err"] < reached:
+        passed = [(phi, e) for phi, e in finals
+                  if phi - c["phi_cp"] > z_fail * math.hypot(c["phi_cp_err"], e)]
+        if passed:
+            phi, e = max(passed)
             why.append(f"Gamma {c['gamma']:g}: its phi_cp = {c['phi_cp']:.4g} +- "
-                       f"{c['phi_cp_err']:.2g} lies below phi {reached:.4g}, which the "
-                       "tapping reached")
+                       f"{c['phi_cp_err']:.2g} lies below phi {phi:.4g} +- {e:.2g}, which the "
+                       f"tapping reached (one-sided p < {p_fail:g})")
             continue
         ok.append(c)
     return ok, why

@@ -188,6 +188,7 @@ def _compaction(taps: pd.DataFrame, out: Path, reports: dict, summary: dict) -> 
     summary["compaction"] = [
         {"gamma": r["gamma"], "preferred": r["preferred"], "delta_aic": r.get("delta"),
          "phi_initial": r["phi_initial"], "phi_final": r["phi_final"],
+         "phi_final_err": r["phi_error"],  # one snapshot's noise (fit_tapping's phi_error)
          **{f"aic_{law}": r[law].aic if isinstance(r[law], FitResult) else None
             for law in ("inverse_log", "gsh")},
          **{f"error_{law}": None if isinstance(r[law], FitResult) else str(r[law])

@@ -7,6 +7,7 @@ run (the module fixture); each test fits the material on the part of the summary
 
 from __future__ import annotations
 
+import math
 import tomllib
 
 import numpy as np
@@ -332,15 +333,17 @@ def test_a_compaction_fit_the_data_reject_determines_no_density(sweep):
     with an end point the grains have not passed (review of 2026-12-24: the demo's came from
     a fit with chi^2/dof = 29 and a phi_cp below what the tapping reached). The synthetic
     tapping (gsh_model's own law) passes both gates; the same row with a chi-square of
-    29 per degree of freedom, or with phi_cp 5 errors below its phi_final, determines
-    nothing, and says why; B0, which needs both, is not determined either."""
+    29 per degree of freedom, or with phi_cp 5 errors below its phi_final (phi_cp's and the
+    last snapshot's, combined), determines nothing, and says why; B0, which needs both, is
+    not determined either."""
     summary, _ = sweep
     (tap,) = summary["compaction"]
     assert tap["chi2_gsh"] is not None and tap["dof_gsh"] > 10
     good = fit_material(summary, RHO_P)
     assert good["rho_cp"].status == good["rho_lp"].status == DETERMINED
     misfit = dict(tap, chi2_gsh=29.0 * tap["dof_gsh"])
-    passed = dict(tap, phi_cp=tap["phi_final"] - 5 * tap["phi_cp_err"])
+    passed = dict(tap, phi_cp=tap["phi_final"] - 5 * math.hypot(tap["phi_cp_err"],
+                                                                tap["phi_final_err"]))
     for bad, why in ((misfit, "inconsistent with its data"), (passed, "which the tapping "
                                                                        "reached")):
         m = fit_material(dict(summary, compaction=[bad]), RHO_P)
@@ -351,6 +354,30 @@ def test_a_compaction_fit_the_data_reject_determines_no_density(sweep):
     both = fit_material(dict(summary, compaction=[tap, dict(misfit, gamma=7.0)]), RHO_P)
     assert both["rho_cp"].value == pytest.approx(good["rho_cp"].value)
     assert "left out: Gamma 7" in both["rho_cp"].note
+
+
+def test_the_end_point_gate_keeps_correct_tapping_runs():
+    """Truth: gsh_model's own compaction law (tapping_table, snapshot noise 2e-4) at ten seeds
+    that the earlier gate (phi_cp + 2 phi_cp_err against one snapshot) refused four of: the
+    GSH fit's phi_cp now passes in every seed and its 2-sigma interval holds the true
+    phi_cp in at least 9 of 10 (measured: 40 of 40 seeds, 1000-1039, pass and cover, for
+    this material and for Material.default())."""
+    from comparisons.compaction import fit_tapping
+    from comparisons.material_rows import usable_taps
+    from comparisons.thresholds import P_FAIL
+
+    true_cp = TRUE.rho_cp / RHO_P
+    kept = cover = 0
+    for seed in range(1000, 1010):
+        (r,) = fit_tapping(tapping_table(TRUE, "tap", seed))
+        g = r["gsh"]
+        row = {"gamma": r["gamma"], "phi_cp": g.params["phi_cp"], "phi_cp_err": g.errors["phi_cp"],
+               "phi_final": r["phi_final"], "phi_final_err": r["phi_error"],
+               "chi2_gsh": g.chi2, "dof_gsh": g.n_points - len(g.covariance)}
+        ok, why = usable_taps([row], P_FAIL)
+        kept += len(ok)
+        cover += abs(row["phi_cp"] - true_cp) < 2 * row["phi_cp_err"]
+    assert kept == 10 and cover >= 9, (kept, cover)
 
 
 def test_a_transient_its_goodness_of_fit_rejects_gives_the_material_nothing(sweep):

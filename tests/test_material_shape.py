@@ -80,9 +80,10 @@ def test_rows_that_no_b_of_eq_2b5_gives_are_refused():
 def test_the_exponent_a_covers_the_truth_over_seeds_through_the_whole_fit(tmp_path):
     """20 synthetic sweeps (steady shear at phi 0.59, 0.60, 0.61, five rates each, 0.3 %
     noise, and a tapping run for rho_cp), fitted by report.run_fits and fit_material: where a
-    is determined its 2-sigma interval holds TRUE.a in >= 90 % of the seeds (measured: 15 of
-    20 determined, all covering, z mean 0.41 and sd 0.66: the errors are conservative), and
-    b0/b1 come together or not at all (here neither: the b1 term is 2 % of b)."""
+    is determined its 2-sigma interval holds TRUE.a in >= 90 % of the seeds (measured: 20 of
+    20 determined, all covering, z mean 0.33 and sd 0.62: the errors are conservative; 15 of
+    20 while the tapping's end-point gate refused correct runs), and b0/b1 come together or
+    not at all (here neither: the b1 term is 2 % of b)."""
     points = [(f"r{phi}-{v}", phi, v) for phi in (0.59, 0.6, 0.61)
               for v in (1.0, 10.0, 50.0, 150.0, 300.0)]
     z, determined = [], 0
@@ -97,5 +98,5 @@ def test_the_exponent_a_covers_the_truth_over_seeds_through_the_whole_fit(tmp_pa
             determined += 1
             z.append((m["a"].value - TRUE.a) / m["a"].error)
     z = np.asarray(z)
-    assert determined >= 10, determined
+    assert determined >= 18, determined
     assert np.mean(np.abs(z) < 2) >= 0.9, z
