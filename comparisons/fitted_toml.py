@@ -114,7 +114,12 @@ def cross_check(table: dict[str, Any], values: dict[str, float],
       ``"determined"`` has an ``error`` (a determined value without one would be taken as
       exact);
     * ``rho_cp / rho_p`` at most :data:`MAX_PHI_CP` (with the grain density known);
-    * ``dilatancy_stress`` false or absent: the fits assume the paper's minimal model.
+    * ``dilatancy_stress`` false or absent: the fits assume the paper's minimal model;
+    * where ``b0``, ``b1``, ``a`` and ``rho_cp`` are all given, with the gauge rows
+      ``[parameters.rho_ref]`` and ``[parameters.b_ref]``: ``b(rho_ref)`` (eq. 2b-5) equals
+      ``b_ref`` within two of its errors, i.e. ``f(rho_ref) = 1``, the gauge ``lam``, ``lam1``,
+      ``R_T`` and ``eta1`` were fitted in (a hand-edited ``b0`` that made ``f(rho_ref)`` 0.83
+      was accepted; review of 2026-12-24).
 
     >>> cross_check({"lam": 5.0}, {"lam": 5.0}, {"lam": {"status": "determined",
     ...              "value": 5.0}}, None)
@@ -142,6 +147,28 @@ def cross_check(table: dict[str, Any], values: dict[str, float],
     if dil is not False:
         raise ValueError(f"[material] dilatancy_stress = {dil!r} must be false: the fits and "
                          "the predictions assume the paper's minimal model")
+    _check_gauge(values, params)
+
+
+def _check_gauge(values: dict[str, float], params: dict[str, dict[str, Any]]) -> None:
+    """``b(rho_ref) = b_ref`` within two errors where the file gives b(rho)'s whole shape."""
+    from gsh_model.material import b_of_rho
+
+    shape = ("b0", "b1", "a", "rho_cp")
+    rho_ref = params.get("rho_ref", {}).get("value")
+    b_ref = params.get("b_ref", {}).get("value")
+    if not all(k in values for k in shape) or not _number(rho_ref) or not _number(b_ref):
+        return
+    if not rho_ref < values["rho_cp"]:
+        raise ValueError(f"[material] rho_cp = {values['rho_cp']!r} must exceed the gauge's "
+                         f"rho_ref = {rho_ref!r} kg/m^3")
+    b = float(b_of_rho(float(rho_ref), *(values[k] for k in shape)))
+    tol = max(2.0 * float(params["b_ref"].get("error") or 0.0), 1e-9 * abs(b_ref))
+    if abs(b - b_ref) > tol:
+        raise ValueError(f"[material] b0, b1, a, rho_cp give b(rho_ref = {rho_ref:.6g} kg/m^3) "
+                         f"= {b:.4g}, but [parameters.b_ref] = {b_ref:.4g} (within {tol:.2g}) "
+                         f"is the gauge f(rho_ref) = 1 lam, lam1, R_T, eta1 were fitted in "
+                         f"(here f(rho_ref) = {(b_ref / b) ** 0.5 if b > 0 else math.nan:.3g})")
 
 
 __all__ = ["MAX_PHI_CP", "RANGES", "STATUSES", "cross_check", "parameter_tables",

@@ -32,6 +32,7 @@ coefficient at ``rho >= rho_cp`` or ``rho <= rho_bar``.
 from __future__ import annotations
 
 import math
+import numbers
 from collections.abc import Callable
 from dataclasses import MISSING, dataclass, field, replace
 from typing import Any
@@ -131,6 +132,12 @@ class Material:
     dilatancy_stress: bool = False
 
     def __post_init__(self) -> None:
+        for name in self.__dataclass_fields__:  # before any comparison: a str is no number
+            v = getattr(self, name)
+            if name == "dilatancy_stress" or v is None or callable(v):
+                continue
+            if isinstance(v, bool) or not isinstance(v, numbers.Real) or not math.isfinite(v):
+                raise MaterialError(f"{name} = {v!r}; allowed: a finite number")
         if not self.rho_lp < self.rho_cp:
             raise MaterialError(f"rho_lp = {self.rho_lp:g} must be below rho_cp = "
                                 f"{self.rho_cp:g}")

@@ -164,11 +164,17 @@ def keeps_gauge(material: Material, source: str | Path, changed: list[str]) -> N
     ``b1``, ``a`` or ``rho_cp`` must keep ``b(rho_ref) = b_ref`` within two of its errors,
     or ``lam``, ``lam1``, ``R_T``, ``eta1`` no longer mean what was fitted; a
     :class:`ContinuumSceneError` naming the keys otherwise (they ran silently with
-    ``f(rho_ref) = 0.108``, review of 2026-12-24). Files without the gauge rows: no check."""
+    ``f(rho_ref) = 0.108``, review of 2026-12-24). Without overrides the file's own
+    ``b0``, ``b1``, ``a`` are checked the same way (a hand-edited ``b0`` gave
+    ``f(rho_ref) = 0.83`` unnoticed). Files without the gauge rows: no check."""
     try:
-        params = tomllib.loads(Path(source).read_text()).get("parameters", {})
+        data = tomllib.loads(Path(source).read_text())
     except (OSError, tomllib.TOMLDecodeError):
         return
+    params = data.get("parameters", {})
+    if not changed:
+        own = data.get("material", {})
+        changed = [f"the file's {k}" for k in ("b0", "b1", "a") if k in own]
     ref, bref = (params.get(k, {}) if isinstance(params.get(k), dict) else {}
                  for k in ("rho_ref", "b_ref"))
     rho_ref, b_ref = ref.get("value"), bref.get("value")

@@ -173,3 +173,28 @@ def test_overrides_of_a_fitted_material_must_keep_its_gauge(tmp_path, capsys):
     good = tmp_path / "good.toml"   # b(rho) = b1 / rho alone, with b(rho_ref) kept
     good.write_text(scene.format(over=f"b0 = 0.0\nb1 = {b_ref * rho_ref!r}"))
     assert main(["gsh", str(good), "--out", str(tmp_path / "o2")]) == 0
+    # the file's own b0 edited (no override): refused the same way (it was accepted)
+    text = (tmp_path / "material.toml").read_text()
+    (tmp_path / "material.toml").write_text(text.replace(f"b0 = {m.b0!r}", f"b0 = {4 * m.b0!r}"))
+    plain = tmp_path / "plain.toml"
+    plain.write_text(scene.format(over=""))
+    assert main(["gsh", str(plain), "--out", str(tmp_path / "o3")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "the file's b0, the file's b1, the file's a give b(rho_ref" in err, err
+    assert "\n" not in err and not (tmp_path / "o3").exists()
+
+
+def test_a_coefficient_that_is_no_number_is_refused_naming_it(tmp_path, capsys):
+    """In a material file (it was a raw TypeError, exit 1) as inline: one line, exit 2."""
+    from gsh_model import Material
+
+    (tmp_path / "m.toml").write_text(Material.default().to_toml().replace(
+        "R_T = ", 'R_T = "one"\n# R_T = ', 1))
+    path = tmp_path / "s.toml"
+    path.write_text('[material]\nfile = "m.toml"\n[protocol]\nkind = "shear_rate"\n'
+                    'v_s = 10.0\n[initial]\nT_g = 10.0\nu_s = 0.0\nDelta = 0.01\n'
+                    'rho = 1500.0\n[run]\nt_end_strain = 0.2\nn_out = 5\n')
+    assert main(["gsh", str(path), "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "material.file: R_T = 'one'; allowed: a finite number" in err, err
+    assert "\n" not in err and "TypeError" not in err

@@ -289,6 +289,14 @@ def test_verdicts_name_numbers_and_missing_runs(fitted):
      "[material] lam = 50.0 is given, but [parameters.lam] says status = 'not determined'"),
     (["predict", "{tmp}/runs", "--material", "{tmp}/noerr.toml"],
      "[parameters.lam] is determined but has no error"),
+    # a hand-edited b0 that moves f(rho_ref) off 1 was accepted (review of 2026-12-24);
+    # reference: eq. 2b-5 with Material.default()'s b1 = 1e-4, a = 0.1, rho_cp = 1600 and
+    # b0 = 4 x 2.4e-5: b(1500) = 1e-4/1500 + 9.6e-5 (1/16)^0.1 = 7.282e-5, against the
+    # default's 1.826e-5, so f(rho_ref) = sqrt(1.826/7.282) = 0.5
+    (["predict", "{tmp}/runs", "--material", "{tmp}/gauge.toml"],
+     "[material] b0, b1, a, rho_cp give b(rho_ref = 1500 kg/m^3) = 7.282e-05, but "
+     "[parameters.b_ref] = 1.826e-05 (within 3.7e-07) is the gauge f(rho_ref) = 1 lam, lam1, "
+     "R_T, eta1 were fitted in (here f(rho_ref) = 0.501)"),
 ])
 def test_bad_input_is_one_line_exit_2(tmp_path, capsys, args, needle):
     from workbench.examples import example_shear_job
@@ -310,6 +318,10 @@ def test_bad_input_is_one_line_exit_2(tmp_path, capsys, args, needle):
                                             'error = 1.0\n')
     (tmp_path / "nd.toml").write_text(lam + 'status = "not determined"\n')
     (tmp_path / "noerr.toml").write_text(lam + 'status = "determined"\nvalue = 50.0\n')
+    d = Material.default()
+    (tmp_path / "gauge.toml").write_text(
+        d.replace(b0=4 * d.b0).to_toml() + '\n[parameters.rho_ref]\nvalue = 1500.0\n'
+        f'\n[parameters.b_ref]\nvalue = {d.b(1500.0)!r}\nerror = {0.01 * d.b(1500.0)!r}\n')
     rc = main([a.format(tmp=tmp_path) for a in args])
     err = capsys.readouterr().err.strip()
     needle = needle.format(tmp=tmp_path)
