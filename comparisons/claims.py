@@ -213,8 +213,11 @@ def approach_3b6(summary: dict | None, fm: Any, preds: list[Prediction]) -> dict
     held = _held(preds, "mu_s", "start-up")
     c_held, held_text = _held_test(held)
     if not tr:
-        return claim("3b-6 approach", TOO_LITTLE, "no fitted transient; held-out sigma_s/P: "
-                     + held_text, "start-up transients (shear from rest) at I <= 0.02")
+        gone = (summary or {}).get("transients_left_out") or []
+        why = "".join(f" (run {g['run_id']} left out: {g['reason']})" for g in gone)
+        return claim("3b-6 approach", TOO_LITTLE, f"no fitted transient{why}; held-out "
+                     "sigma_s/P: " + held_text,
+                     "start-up transients (shear from rest) at I <= 0.02")
     parts, bad, unknown, undecidable = [], [], [], []
     for t in tr:
         if t.get("gof_undecidable"):

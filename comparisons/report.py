@@ -51,7 +51,7 @@ from .rheology import (
 from .sections import COMPACTION, COOLING, RHEOLOGY, SECTIONS, TRANSIENTS, Section
 from .selection import compare
 from .tables import write_table
-from .transients import fit_transients
+from .transients import fit_transients, left_out_transients
 
 
 def _row(r: FitResult | Exception, reports: dict[str, Any], **fixed: Any) -> dict[str, Any]:
@@ -211,6 +211,9 @@ def _compaction(taps: pd.DataFrame, out: Path, reports: dict, summary: dict) -> 
 def _transients(tr: pd.DataFrame, df: pd.DataFrame | None, out: Path, reports: dict,
                 summary: dict) -> list[str]:
     rows = fit_transients(tr, df)
+    left_out = left_out_transients(tr, df)
+    if left_out:
+        summary["transients_left_out"] = left_out
     if not rows:
         return []
     table = [_row(r["fit"], reports, run_id=r["run_id"], phi=r["phi"],

@@ -233,17 +233,40 @@ def _strain_scale(run_id: str, results: pd.DataFrame | None) -> tuple[float, str
     return 1.0 / np.sqrt(2.0), "nominal (no shear_rate_nominal in the results)"
 
 
+def left_out_transients(tr: pd.DataFrame, results: pd.DataFrame | None = None,
+                        max_I: float = 0.02) -> list[dict[str, object]]:
+    """The transient runs :func:`fit_transients` leaves out, each with why: with a results
+    table (and its ``I``), a run whose steady row has ``I > max_I`` (not quasi-static) or
+    that has no row there (its I is unknown).
+
+    >>> tr = pd.DataFrame({"run_id": ["a", "b", "c"]})
+    >>> res = pd.DataFrame({"run_id": ["a", "b"], "I": [0.01, 0.05]})
+    >>> [(r["run_id"], r["reason"][:26]) for r in left_out_transients(tr, res)]
+    [('b', 'I = 0.05 > 0.02: not quasi'), ('c', 'no row of the results tabl')]
+    """
+    if results is None or "I" not in results:
+        return []
+    out = []
+    for run_id in sorted(set(tr["run_id"])):
+        rows = results[results["run_id"] == run_id]
+        if not len(rows):
+            out.append({"run_id": run_id, "reason": "no row of the results table (its I is "
+                        "unknown): the 3b-6 fit needs a quasi-static run"})
+        elif not (rows["I"] <= max_I).any():
+            out.append({"run_id": run_id, "reason": f"I = {float(rows['I'].min()):.3g} > "
+                        f"{max_I:g}: not quasi-static"})
+    return out
+
+
 def fit_transients(tr: pd.DataFrame, results: pd.DataFrame | None = None,
                    max_I: float = 0.02,
                    b_over_a: float = B_OVER_A_PAPER) -> list[dict[str, object]]:
     """eq. 3b-6 on the quasi-static runs (``I <= max_I`` in ``results``, or all runs); per
-    run the fit and the strain conversion used."""
-    keep = None
-    if results is not None and "I" in results:
-        keep = set(results.loc[results["I"] <= max_I, "run_id"])
+    run the fit and the strain conversion used. The others: :func:`left_out_transients`."""
+    skip = {r["run_id"] for r in left_out_transients(tr, results, max_I)}
     rows = []
     for run_id, g in tr.groupby("run_id"):
-        if keep is not None and run_id not in keep:
+        if run_id in skip:
             continue
         g = g.sort_values("strain")
         scale, source = _strain_scale(run_id, results)

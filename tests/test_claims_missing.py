@@ -84,3 +84,22 @@ def test_a_cooling_law_that_misfits_is_no_measured_exponent():
         v["verdict"]
     assert "z vs 2 = 5.9" not in v["verdict"] and "m = 2 in 1 run(s)" in v["verdict"], v
     assert haff({"cooling": [fit]}, [])["status"] != "fails"
+
+
+def test_transients_the_fit_leaves_out_are_named(tmp_path):
+    """A start-up transient without a steady row of its own (its I unknown) or with I > 0.02
+    was dropped without a word, and the 3b-6 claim said only 'no fitted transient' (review of
+    2026-12-24): the summary and the claim name each with why."""
+    from gsh_tables import no_plots, transient_table
+
+    from comparisons import report
+    from comparisons.claims import approach_3b6
+
+    steady = steady_table(TRUE, [(f"r{v}", 0.6, v) for v in (1.0, 10.0, 50.0)], 0.003, 1)
+    tables = {"results": steady, "transients": transient_table(TRUE, "elsewhere")}
+    with no_plots():
+        summary = report.run_fits(tables, tmp_path)
+    (gone,) = summary["transients_left_out"]
+    assert gone["run_id"] == "elsewhere" and "no row of the results table" in gone["reason"]
+    v = approach_3b6(summary, None, [])
+    assert "run elsewhere left out: no row of the results table" in v["verdict"], v
