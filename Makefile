@@ -22,6 +22,7 @@ $(STAMP): pyproject.toml
 
 demo: setup
 	$(BIN)/workbench sweep demo --runs runs --progress
+	$(BIN)/workbench profiles runs/report-demo --material runs/report-demo/fits/liggghts-walls/material.toml --out runs/report-demo/profiles
 
 # two workers, one per core (whole files per worker); then the tests that use both cores
 # themselves (MPI ranks, parallel sweeps, a Dask cluster), alone

@@ -162,3 +162,26 @@ def test_workbench_profiles_refuses_bad_input_in_one_line(runs, material_toml, t
     assert main(["profiles", str(le), "--material", str(material_toml)]) == 2
     err = capsys.readouterr().err.strip()
     assert "no selected finished job is plane shear between walls" in err and "\n" not in err
+
+
+def test_a_sweep_report_folder_compares_that_sweeps_jobs_only(runs, material_toml, tmp_path):
+    """RUNS may be a sweep's report folder: its sweep.json's finished/cached jobs, not every
+    job of the runs directory (another wall-shear job there is left alone)."""
+    import json
+
+    other = example_shear_job(runs, {"protocol.shear_rate": 77.0})
+    report_dir = tmp_path / "report-x"
+    report_dir.mkdir()
+    (report_dir / "sweep.json").write_text(json.dumps({"runs": str(runs), "jobs": [
+        {"path": str(runs / f"ci-shear-{RUN_ID}"), "state": "cached"},
+        {"path": str(other), "state": "failed"}]}))
+    out = tmp_path / "prof"
+    cache = out / "profile_errors" / f"{RUN_ID}.b8.csv"
+    cache.parent.mkdir(parents=True)
+    shutil.copy(FIXTURE / "profile_errors.csv", cache)
+    res = p1d.profiles_of_runs(report_dir, material_toml, out)
+    assert [r["run_id"] for r in res["rows"]] == [RUN_ID] and res["skipped"] == []
+    every = p1d.profiles_of_runs(runs, material_toml, tmp_path / "all")
+    assert {r["run_id"] for r in every["rows"]} == {RUN_ID, other.name.rsplit("-", 1)[1]}
+    # no cache there and no dump in either job: a row saying so, not a crash
+    assert all("cannot read the particle dump" in r["error"] for r in every["rows"])

@@ -56,7 +56,8 @@ def register(sub) -> None:
     p = sub.add_parser("profiles", help="1-D GSH against the wall-shear profiles of finished "
                        "runs: the T_g diffusion length xi_T from T_k(y), v_x(y) and phi(y) "
                        "predicted, with a fitted material")
-    p.add_argument("runs", help="a runs directory (its finished plane-shear jobs)")
+    p.add_argument("runs", help="a runs directory (its finished plane-shear jobs), or a "
+                   "sweep's report folder (that sweep's jobs)")
     p.add_argument("--material", required=True,
                    help="one flow's material.toml written by 'workbench fit --material'")
     p.add_argument("--select", action="append", metavar="KEY.PATH=VALUE",

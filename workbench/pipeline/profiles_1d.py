@@ -143,6 +143,10 @@ def run_profiles(jobs, out: str | Path, material=None, errors: dict | None = Non
         except (ValueError, FitError) as exc:
             rows.append({"run_id": job.run_id, "error": str(exc)})
             continue
+        except OSError as exc:  # a dump deleted since the run (the errors come from it)
+            rows.append({"run_id": job.run_id, "error": f"cannot read the particle dump "
+                         f"for the profiles' errors: {exc.strerror}: {exc.filename}"})
+            continue
         comps.append(c)
         rows.append(row)
         reports[c.shape_fit.model] = c.shape_fit.report
@@ -183,18 +187,34 @@ def has_wall_profile(job) -> bool:
     return job.profiles is not None and getattr(job.plan, "geometry", None) == "walls"
 
 
+def _job_dirs(runs: Path, select: dict[str, Any]) -> list[Path]:
+    """The finished jobs of a runs directory matching ``select``, or of a sweep's report
+    folder (its ``sweep.json``: the sweep's finished and cached jobs, then ``select``)."""
+    import json
+
+    from .select_jobs import selected_jobs
+
+    report = runs / "sweep.json"
+    if not report.is_file():
+        return selected_jobs(runs, select)
+    data = json.loads(report.read_text())
+    mine = {Path(j["path"]).resolve() for j in data.get("jobs", [])
+            if j.get("state") in ("finished", "cached")}
+    return [d for d in selected_jobs(Path(data["runs"]), select) if d.resolve() in mine]
+
+
 def profiles_of_runs(runs: str | Path, material: str | Path, out: str | Path = "profiles",
                      select: dict[str, Any] | None = None) -> dict[str, Any]:
     """``workbench profiles``: the 1-D comparison (:func:`run_profiles`) of the finished
-    plane-shear jobs of ``runs`` matching ``select`` with the fitted material in the file
-    ``material`` (a ``material.toml`` of ``workbench fit --material``), into ``out``. Jobs of
-    another kind or geometry are named in ``skipped``. Bad input raises
+    plane-shear jobs of ``runs`` (a runs directory, or a sweep's report folder: that sweep's
+    jobs) matching ``select`` with the fitted material in the file ``material`` (a
+    ``material.toml`` of ``workbench fit --material``), into ``out``. Jobs of another kind or
+    geometry are named in ``skipped``. Bad input raises
     :class:`~workbench.core.fields.Refusal` before any job is read."""
     from workbench import open_job
     from workbench.core.fields import Refusal
 
     from .predict import load_material
-    from .select_jobs import selected_jobs
 
     material, out = Path(material), Path(out)
     if material.is_dir():
@@ -202,7 +222,7 @@ def profiles_of_runs(runs: str | Path, material: str | Path, out: str | Path = "
                       f"{material}/liggghts-walls/material.toml)")
     fm = load_material(material)
     jobs, skipped = [], []
-    for d in selected_jobs(Path(runs), select or {}):
+    for d in _job_dirs(Path(runs), select or {}):
         job = open_job(d)
         (jobs if has_wall_profile(job) else skipped).append(job)
     if not jobs:
