@@ -30,6 +30,7 @@ them.
 from __future__ import annotations
 
 import math
+import re
 from dataclasses import dataclass
 from typing import Any
 
@@ -73,17 +74,21 @@ class FittedProfile:
         out = self.comparison.row()
         out["material"] = self.material
         has_xi = isinstance(self.comparison.xi_fit, FitResult)
-        if has_xi and self.xi_depends:
+        out["xi_T_depends_on"] = ", ".join(self.xi_depends)
+        if self.xi_depends:
             for k in ("xi_T_m", "xi_T_err_m", "xi_T_d", "xi_T_err_d", "r"):
                 out[k] = math.nan
             out["xi_T_status"] = "not determined"
+            placeholder = "" if has_xi else \
+                f" (with the placeholders: {self.comparison.xi_fit})"
             out["xi_T_error"] = (f"depends on what the material does not determine "
                                  f"({', '.join(self.xi_depends)}) through r = pi_s/pi_c; "
-                                 f"needs {self.xi_needs}")
+                                 f"needs {self.xi_needs}{placeholder}")
         else:
             out["xi_T_status"] = "determined" if has_xi else "not determined"
         out["phi_status"] = self.phi.status
         out["phi_reason"] = self.phi.reason
+        out["phi_depends_on"] = ", ".join(depends_on(self.phi.reason))
         z = self.phi.z
         if z is None:
             out.update(z_rms_phi=math.nan, z_max_phi=math.nan, phi_rms_abs=math.nan)
@@ -115,23 +120,47 @@ def _xi_of(p: ShearProfile, material, rho: float, xi: float, r: float) -> float:
 def xi_dependence(p: ShearProfile, fm: FittedMaterial, c: ProfileComparison,
                   rhos: list[float]) -> list[str]:
     """The undetermined coefficients whose alternatives move ``c``'s ``xi_T`` (module
-    docstring); empty where there is no ``xi_T``."""
-    if not isinstance(c.xi_fit, FitResult) or c.r is None:
+    docstring). Where the placeholder material gave no ``xi_T`` (a shape curving the other way
+    than its ``1 - r``), those that move ``r`` itself (relatively, as the predictions' rule) or
+    flip the sign of ``1 - r``: the failure is then the placeholders', not the data's."""
+    if c.r is None:
         return []
-    xi, dxi = c.xi_fit.params["xi_T"], c.xi_fit.errors["xi_T"]
     rho = p.meta.get("phi_mean", float(np.mean(p.phi))) * p.rho_p
+    has_xi = isinstance(c.xi_fit, FitResult)
+    if has_xi:
+        base, err = c.xi_fit.params["xi_T"], c.xi_fit.errors["xi_T"]
+    else:
+        base, err = c.r, math.inf
     names: list[str] = []
     for name, scale in fm.variants():
+        m = None
         try:
-            alt = _xi_of(p, fm.material(rhos, scale), rho, xi, c.r)
+            m = fm.material(rhos, scale)
+            alt = (_xi_of(p, m, rho, base, c.r) if has_xi
+                   else stress_ratio(m, rho, p.P, p.sigma_s, p.shear_rate))
         except FAILURES:
             alt = math.nan
+        flipped = not has_xi and math.isfinite(alt) and (1.0 - alt) * (1.0 - c.r) <= 0
         step = abs(math.log(max(scale.values())))
-        moved = not math.isfinite(alt) or _moves(np.array([alt]), np.array([xi]),
-                                                 np.array([dxi]), step)
+        moved = flipped or not math.isfinite(alt) or _moves(np.array([alt]), np.array([base]),
+                                                             np.array([err]), step)
         if moved and name not in names:
             names.append(name)
     return names
+
+
+#: the names in predict_eval's reason "depends on what the material does not determine (...)"
+_DEPENDS = re.compile(r"does not determine \(([^)]*)\)")
+
+
+def depends_on(reason: str) -> list[str]:
+    """The coefficient names of a prediction's "not predicted" reason.
+
+    >>> depends_on("depends on what the material does not determine (a, R_T); needs a: ...")
+    ['a', 'R_T']
+    """
+    m = _DEPENDS.search(reason or "")
+    return [n.strip() for n in m.group(1).split(",")] if m else []
 
 
 def compare_fitted(p: ShearProfile, fm: FittedMaterial, errors: str = LINEAR) -> FittedProfile:
@@ -157,4 +186,5 @@ def compare_fitted(p: ShearProfile, fm: FittedMaterial, errors: str = LINEAR) ->
     return FittedProfile(c, fm.path, deps, needs, phi)
 
 
-__all__ = ["PHI_Y", "FittedProfile", "compare_fitted", "densities", "xi_dependence"]
+__all__ = ["PHI_Y", "FittedProfile", "compare_fitted", "densities", "depends_on",
+           "xi_dependence"]

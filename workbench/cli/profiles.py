@@ -14,12 +14,16 @@ def _xi_text(row: dict) -> str:
     xi = row.get("xi_T_d")
     if xi is not None and math.isfinite(xi):
         return f"xi_T = {xi:.3g} +- {row['xi_T_err_d']:.2g} d"
+    if row.get("xi_T_depends_on"):
+        return f"xi_T not determined (depends on {row['xi_T_depends_on']})"
     return f"xi_T not determined ({row.get('xi_T_error', '')})"
 
 
 def _phi_text(row: dict) -> str:
     if row.get("phi_status") == "predicted":
         return f"phi(y) z rms {row['z_rms_phi']:.2g}"
+    if row.get("phi_depends_on"):
+        return f"phi(y) not predicted (depends on {row['phi_depends_on']})"
     return f"phi(y) not predicted ({row.get('phi_reason', '')})"
 
 
@@ -44,6 +48,11 @@ def cmd_profiles(args: argparse.Namespace) -> int:
         print(f"{row['run_id']} (phi {row['phi']:.3g}, {row['shear_rate_nominal']:g}/s): "
               f"ell = {row['ell_d']:.3g} +- {row['ell_err_d']:.2g} d, {_xi_text(row)}; "
               f"v_x(y) z rms {row['z_rms_vx']:.2g}; {_phi_text(row)}")
+    if res["needs"]:
+        print("not determined by the material, and what would determine each (the table has "
+              "the whole reasons):")
+        for name, need in res["needs"].items():
+            print(f"  {name}: {need}")
     if res["skipped"]:
         print(f"skipped (not plane shear between walls): {', '.join(res['skipped'])}")
     print(f"wrote {', '.join(Path(f).name for f in res['files'])} in "

@@ -231,6 +231,8 @@ def profiles_of_runs(runs: str | Path, material: str | Path, out: str | Path = "
     if fm.rho_p is None:
         fm.rho_p = float(jobs[0].plan.rho_p)
     res = run_profiles(jobs, out, fitted=fm)
+    names = sorted({n.strip() for r in res["rows"] for k in ("xi_T_depends_on", "phi_depends_on")
+                    for n in str(r.get(k) or "").split(",") if n.strip()})
     res.update(material=str(material), runs=str(runs), select=select or {},
-               skipped=[j.run_id for j in skipped])
+               skipped=[j.run_id for j in skipped], needs={n: fm.need(n) for n in names})
     return res
