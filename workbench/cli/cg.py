@@ -27,7 +27,7 @@ def cg_source(args: argparse.Namespace):
         try:
             job = read_job(path)
         except JobError as exc:
-            raise Refusal(f"workbench cg: {exc}") from None
+            raise Refusal(str(exc)) from None
         make = get_kind(job.kind).cg_source
         if make is None:
             raise Refusal(f"{path}: a {job.kind!r} job is not coarse-grained from its "

@@ -81,8 +81,9 @@ def cmd_fit(args: argparse.Namespace) -> int:
             sections = tuple(dict.fromkeys(s for k in all_kinds() for s in k.report))
             summary = report.run_fits({"results": table}, out, sections)
             n = len(table)
-    except columns.TableError as exc:
-        raise Refusal(f"workbench fit: {exc}") from None
+    except columns.TableError as exc:  # named by its path once
+        text = str(exc)
+        raise Refusal(text if text.startswith(str(results)) else f"{results}: {text}") from None
     if args.material:
         from comparisons.material_fit import write_materials
 

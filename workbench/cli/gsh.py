@@ -23,7 +23,7 @@ def cmd_gsh(args: argparse.Namespace) -> int:
     try:  # reading and checking the scene: every error here is a refusal
         built = gsh_scene.build(gsh_scene.load(args.scene))
     except ValueError as exc:  # ContinuumSceneError, ProtocolError, a bad material value
-        raise Refusal(f"workbench gsh: {exc}") from None
+        raise Refusal(str(exc)) from None
     result, summary = gsh_scene.integrate_built(built)
     out = Path(args.out or f"runs/gsh-{Path(args.scene).stem}")
     summary["files"] = gsh_scene.write_outputs(result, out)
