@@ -641,6 +641,19 @@ def test_transients_outside_the_fitted_window_give_b0_a_scale_and_wide_alternati
     assert [s["B0"] for n, s in bare.variants() if n == "B0"] == [0.5, 2.0]
 
 
+def _fitted_at(seed: int, out) -> FittedMaterial:
+    """The material fitted (into ``out``) to one seeded synthetic sweep of TRUE: the steady
+    grid, a start-up transient, a cessation and a tapping run (seeds ``seed`` .. ``seed + 3``)."""
+    tables = {"results": _steady(TRUE, FIT_POINTS, seed=seed),
+              "transients": _transient(TRUE, "tr", 0.3, seed + 1),
+              "cessation": _cessation(TRUE, "c", 4.0, seed + 2),
+              "tapping": _tapping(TRUE, seed + 3)}
+    with no_plots():
+        summary = report.run_fits(tables, out)
+    write_material(summary, RHO_P, out)
+    return FittedMaterial.from_toml(out / "material.toml")
+
+
 @pytest.mark.slow
 def test_held_out_z_over_seeds_is_of_order_one_and_other_materials_are_flagged(tmp_path):
     """30 synthetic round trips (seeds 100-129, fitted as this module's fixture; about 2 min):
@@ -653,15 +666,7 @@ def test_held_out_z_over_seeds_is_of_order_one_and_other_materials_are_flagged(t
     wrong = (("B0", TRUE.replace(B0=1.3 * TRUE.B0), "P"),
              ("Delta_c", TRUE.replace(Delta_c=0.9 * TRUE.Delta_c), "mu_s"))
     for seed in range(100, 130):
-        out = tmp_path / str(seed)
-        tables = {"results": _steady(TRUE, FIT_POINTS, seed=seed),
-                  "transients": _transient(TRUE, "tr", 0.3, seed + 1),
-                  "cessation": _cessation(TRUE, "c", 4.0, seed + 2),
-                  "tapping": _tapping(TRUE, seed + 3)}
-        with no_plots():
-            summary = report.run_fits(tables, out)
-        write_material(summary, RHO_P, out)
-        fm = FittedMaterial.from_toml(out / "material.toml")
+        fm = _fitted_at(seed, tmp_path / str(seed))
         points = [("slow", 0.6, 3.0), ("c", 0.6, 7.0)]
         got = _scalars(predict_tables(fm, {"results": _steady(TRUE, points, seed=1000 + seed)}))
         for (run, q), p in got.items():
@@ -678,20 +683,13 @@ def test_held_out_z_over_seeds_is_of_order_one_and_other_materials_are_flagged(t
 def test_held_out_runs_between_the_fitted_densities_over_seeds(tmp_path):
     """20 synthetic round trips (seeds 200-219, ~2.5 min): held-out steady runs at phi 0.595
     and 0.605, between the fitted densities, where f(rho) needs b(rho)'s shape. Where the
-    fit determines the exponent a (14 of 20 seeds, measured 2026-12-24), P and mu_s are
-    predicted with z rms 0.76-0.98, max |z| 2.1; T_k in every seed, z rms 0.75-0.78 (eta1's
-    error is conservative). Where a is not determined they are not predicted, never guessed."""
+    fit determines the exponent a (19 of 20 seeds, measured 2026-12-25; 14 while the tapping
+    gate refused correct runs), P and mu_s are predicted with z rms 0.94-0.99, max |z| 2.1;
+    T_k in every seed, z rms 0.74-0.77 (eta1's error is conservative). Where a is not
+    determined they are not predicted, never guessed."""
     z: dict[tuple[str, str], list[float]] = {}
     for seed in range(200, 220):
-        out = tmp_path / str(seed)
-        tables = {"results": _steady(TRUE, FIT_POINTS, seed=seed),
-                  "transients": _transient(TRUE, "tr", 0.3, seed + 1),
-                  "cessation": _cessation(TRUE, "c", 4.0, seed + 2),
-                  "tapping": _tapping(TRUE, seed + 3)}
-        with no_plots():
-            summary = report.run_fits(tables, out)
-        write_material(summary, RHO_P, out)
-        fm = FittedMaterial.from_toml(out / "material.toml")
+        fm = _fitted_at(seed, tmp_path / str(seed))
         points = [("between", 0.595, 20.0), ("between2", 0.605, 50.0)]
         got = _scalars(predict_tables(fm, {"results": _steady(TRUE, points, seed=1000 + seed)}))
         for (run, q), p in got.items():
